@@ -1,10 +1,12 @@
 //! `imu-lab track REC --out track.csv [--cal cal.json] [--method thesis|zupt] [--detector shoe|...]`:
 //! position from a recording (any format `convert` reads), by the zero-velocity-aided filter (default)
-//! or the thesis pipeline, with a summary line and the drift budget.
+//! or the thesis pipeline, with a summary line and the drift budget. `--level-floor M` sets (0: off) the
+//! level-floor height resets of the foot mode.
 
 use clap::Args as ClapArgs;
 use imu_core::calibration_file::from_json;
 use imu_core::import::import_any;
+use imu_core::level_floor::LevelFloorOptions;
 use imu_core::position::{track, track_csv, TrackMethod, TrackOptions};
 use imu_core::quadrature::Rule;
 use imu_core::stance_detector::Detector;
@@ -47,6 +49,10 @@ pub struct Args {
     /// Heading from the magnetometer where the field is clean (default: when --cal has a magnetometer).
     #[arg(long)]
     pub magnetometer: Option<bool>,
+    /// Level-floor height resets (foot mode): stances within this many metres of the previous stance's
+    /// height are put back on its floor; 0 turns them off (for ramps, or anything not walked indoors).
+    #[arg(long, allow_negative_numbers = true)]
+    pub level_floor: Option<f64>,
 }
 
 /// The options the arguments ask for.
@@ -74,6 +80,17 @@ pub fn options(args: &Args) -> Result<TrackOptions, String> {
         RotationForm::SmallAngle
     };
     o.magnetometer = args.magnetometer;
+    if let Some(step) = args.level_floor {
+        if step.is_nan() || step < 0.0 {
+            return Err(format!(
+                "--level-floor {step}: give a height step in metres (0 turns the floor resets off)"
+            ));
+        }
+        o.level_floor = (step > 0.0).then(|| LevelFloorOptions {
+            max_step_m: step,
+            ..LevelFloorOptions::default()
+        });
+    }
     Ok(o)
 }
 

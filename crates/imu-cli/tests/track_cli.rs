@@ -96,3 +96,44 @@ fn bad_arguments_say_what_to_do() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read"));
 }
+
+#[test]
+fn level_floor_closes_the_xio_short_walk_and_can_be_turned_off() {
+    let run = |extra: &[&str], name: &str| {
+        let out = tmp(name);
+        let o = bin()
+            .arg("track")
+            .arg(fixture("xio-gait/short_walk.csv"))
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        (
+            last_position(&std::fs::read_to_string(&out).unwrap()),
+            stdout,
+        )
+    };
+    let ((x, y, z), stdout) = run(&[], "walk.csv");
+    println!("{stdout}");
+    assert!(
+        (x * x + y * y + z * z).sqrt() <= 0.082,
+        "end point ({x}, {y}, {z})"
+    );
+    assert!(!stdout.contains(" 0 level-floor height resets"), "{stdout}");
+    let ((_, _, z_free), stdout) = run(&["--level-floor", "0"], "walk_free.csv");
+    assert!(z_free > 0.2, "false climb without the floor: {z_free} m");
+    assert!(stdout.contains(" 0 level-floor height resets"), "{stdout}");
+    let o = bin()
+        .arg("track")
+        .arg(fixture("xio-gait/short_walk.csv"))
+        .arg("--out")
+        .arg(tmp("bad.csv"))
+        .args(["--level-floor", "-1"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("0 turns the floor resets off"));
+}

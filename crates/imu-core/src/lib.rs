@@ -37,6 +37,7 @@ pub mod recording_csv;
 
 // position (H5)
 pub mod drift_budget;
+pub mod level_floor;
 pub mod position;
 pub mod stance_detector;
 pub mod strapdown;

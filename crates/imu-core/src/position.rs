@@ -4,6 +4,7 @@
 
 use crate::calibration::{CalibrationSet, SensorKind};
 use crate::drift_budget::{drift_budget, DriftBudget, DriftInputs};
+use crate::level_floor::LevelFloorOptions;
 use crate::progress::Progress;
 use crate::quadrature::Rule;
 use crate::recording::{Recording, RecordingError};
@@ -70,6 +71,9 @@ pub struct TrackOptions {
     /// Heading from the magnetometer where the field is clean: `None` = when a magnetometer calibration
     /// is given, `Some(true)` = whenever the recording has a magnetometer, `Some(false)` = never.
     pub magnetometer: Option<bool>,
+    /// Level-floor height resets at stances (`level_floor.rs`, foot-mounted walking indoors); `None`: off.
+    #[serde(default)]
+    pub level_floor: Option<LevelFloorOptions>,
     /// Thesis pipeline: quadrature of 3.5 and the form of the rotation.
     pub quadrature: Rule,
     pub rotation: RotationForm,
@@ -93,6 +97,7 @@ impl Default for TrackOptions {
             zero_rate: false,
             gyr_bias_floor_rad_s: EskfOptions::default().init_gyr_bias_rad_s,
             magnetometer: None,
+            level_floor: Some(LevelFloorOptions::default()),
             quadrature: Rule::Trapezoid,
             rotation: RotationForm::SmallAngle,
             // 1 mg and 0.01 deg/s: what a good six-position / still-bias calibration leaves.
@@ -117,6 +122,8 @@ impl TrackOptions {
                 zero_rate_rad_s: 0.01,
                 ..EskfNoise::default()
             },
+            // A hand may lift the board between stops: no floor is assumed.
+            level_floor: None,
             ..TrackOptions::default()
         }
     }
@@ -166,6 +173,9 @@ pub struct TrackSummary {
     pub stance_fraction: f64,
     /// Magnetometer heading updates applied (0 when heading is unobservable: no clean magnetometer).
     pub heading_updates: usize,
+    /// Level-floor height resets applied (0 when off or for the thesis pipeline).
+    #[serde(default)]
+    pub height_resets: usize,
     /// Time until 1 m off without aiding, from the recording's own still-period noise and the assumed
     /// residual biases.
     pub drift_budget: DriftBudget,
@@ -175,7 +185,7 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}: distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {:.0}% still, {} heading updates; drift budget: {}",
+            "{}: distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {:.0}% still, {} heading updates, {} level-floor height resets; drift budget: {}",
             self.method.as_str(),
             self.distance_m,
             self.end_to_start_m,
@@ -183,6 +193,7 @@ impl std::fmt::Display for TrackSummary {
             self.duration_s,
             100.0 * self.stance_fraction,
             self.heading_updates,
+            self.height_resets,
             self.drift_budget
         )
     }
@@ -232,12 +243,13 @@ pub fn track(
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
-    let (position_m, velocity_mps, heading_updates) = match opts.method {
+    let (position_m, velocity_mps, heading_updates, height_resets) = match opts.method {
         TrackMethod::Zupt => {
             let eo = EskfOptions {
                 noise: opts.noise,
                 zero_rate: opts.zero_rate,
                 init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
+                level_floor: opts.level_floor,
                 ..EskfOptions::default()
             };
             let mut cancelled = false;
@@ -248,7 +260,12 @@ pub fn track(
             };
             let out = zupt_eskf::run(&rec.t_s, acc, gyr, mag, &stance, &eo, &mut report);
             match out {
-                Some(o) => (o.position_m, o.velocity_mps, o.heading_updates),
+                Some(o) => (
+                    o.position_m,
+                    o.velocity_mps,
+                    o.heading_updates,
+                    o.height_updates,
+                ),
                 None => return Err(TrackError::Cancelled),
             }
         }
@@ -265,7 +282,7 @@ pub fn track(
                 ..ThesisOptions::default()
             };
             let out = thesis_track(&rec.t_s, acc, gyr, init.clone(), &to)?;
-            (out.position_m, out.velocity_mps, 0)
+            (out.position_m, out.velocity_mps, 0, 0)
         }
     };
     progress.report(1.0, "done");
@@ -284,6 +301,7 @@ pub fn track(
         duration_s: rec.t_s[n - 1] - rec.t_s[0],
         stance_fraction: stance.iter().filter(|&&s| s).count() as f64 / n as f64,
         heading_updates,
+        height_resets,
         drift_budget: drift_budget(&inputs, 1.0),
     };
     Ok(Track {

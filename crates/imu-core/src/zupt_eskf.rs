@@ -16,6 +16,7 @@
 //! The generic `ekf.rs` (5.3.3) works on dense dynamic matrices; this filter is fixed-size and exploits
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
+use crate::level_floor::{LevelFloor, LevelFloorOptions};
 use crate::strapdown::{self, NavState};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -85,6 +86,9 @@ pub struct EskfOptions {
     pub mag_norm_tolerance: f64,
     /// ... and its dip angle within this many rad of the reference dip.
     pub mag_dip_tolerance_rad: f64,
+    /// Level-floor height constraint at stances (`level_floor.rs`); `None`: off.
+    #[serde(default)]
+    pub level_floor: Option<LevelFloorOptions>,
 }
 
 impl Default for EskfOptions {
@@ -99,6 +103,7 @@ impl Default for EskfOptions {
             init_gyr_bias_rad_s: 0.05_f64.to_radians(),
             mag_norm_tolerance: 0.05,
             mag_dip_tolerance_rad: 5.0_f64.to_radians(),
+            level_floor: None,
         }
     }
 }
@@ -373,6 +378,19 @@ impl ZuptEskf {
         }
     }
 
+    /// Height reset (level floor): z is set to `z_m` (m) without touching the other states, and its
+    /// uncertainty to `sigma_m` (m) with no correlation to them. Not a Kalman update on purpose: the false
+    /// height comes from model errors the filter cannot see, and a coupled update pushed them into tilt
+    /// and accelerometer bias, which cost up to 0.5 m of horizontal error on the x-io walks.
+    pub fn reset_height(&mut self, z_m: f64, sigma_m: f64) {
+        self.nav.p_m.z = z_m;
+        for i in 0..15 {
+            self.p[(P + 2, i)] = 0.0;
+            self.p[(i, P + 2)] = 0.0;
+        }
+        self.p[(P + 2, P + 2)] = sigma_m * sigma_m;
+    }
+
     /// Whether a body-frame field sample is clean against the reference (norm and dip).
     pub fn mag_is_clean(&self, mag_ut: &Vector3<f64>) -> bool {
         let (Some(r), Some(now)) = (self.mag_ref, MagReference::from_body(&self.nav.q, mag_ut))
@@ -424,6 +442,8 @@ pub struct EskfTrack {
     pub bias_g: Vector3<f64>,
     /// Number of magnetometer heading updates applied.
     pub heading_updates: usize,
+    /// Number of level-floor height resets applied.
+    pub height_updates: usize,
     /// Final 1-sigma position uncertainty (root of the trace of the position block), m.
     pub position_sigma_m: f64,
 }
@@ -488,14 +508,27 @@ pub fn run(
     out.position_m.push(f.nav.p_m);
     out.velocity_mps.push(f.nav.v_mps);
     out.orientation.push(f.nav.q);
+    let mut floor = opts
+        .level_floor
+        .map(|lf| LevelFloor::new(lf, f.nav.p_m.z, still_at_start));
     for k in 1..n {
         if k % 4096 == 0 && !report(k) {
             return None;
         }
         let dt = t_s[k] - t_s[k - 1];
         f.predict(&acc_mps2[k], &gyr_rad_s[k], dt);
-        if stance.get(k).copied().unwrap_or(false) {
+        let still = stance.get(k).copied().unwrap_or(false);
+        if let Some(fl) = floor.as_mut() {
+            if let Some(z) = fl.step(still, f.nav.p_m.z) {
+                f.reset_height(z, fl.opts.sigma_m);
+                out.height_updates += 1;
+            }
+        }
+        if still {
             f.update_still(&gyr_rad_s[k]);
+            if let Some(fl) = floor.as_mut() {
+                fl.settled(f.nav.p_m.z);
+            }
             if let Some(mag) = mag_ut {
                 if f.update_heading(&mag[k]) {
                     out.heading_updates += 1;

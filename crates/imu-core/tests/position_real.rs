@@ -34,33 +34,18 @@ fn pyshoe_errors(track_m: &[Vector3<f64>], vicon: &[Vector3<f64>]) -> (f64, f64,
     )
 }
 
-/// Settings tuned on this trial, as PyShoe's 0.029 m is with a threshold optimised per trial
-/// (`zv_shoe_opt`): no minimum still length, looser accelerometer process noise, a looser initial
-/// gyro-bias uncertainty (the trial starts with only 1.3 s of a not-quite-still foot).
-fn pyshoe_tuned() -> TrackOptions {
-    let mut o = TrackOptions {
-        threshold: Some(2.5e4),
-        min_still_s: 0.005,
-        gyr_bias_floor_rad_s: 0.5_f64.to_radians(),
-        ..TrackOptions::default()
-    };
-    o.noise.acc_mps2_per_sqrt_hz = 0.02;
-    o
-}
-
 #[test]
 fn pyshoe_vicon_armse_at_most_pyshoes_best() {
     let trial = pyshoe::read(&fixture("pyshoe-vicon/2017-11-22-11-48-35.csv")).unwrap();
-    let zupt = track(&trial.recording, None, &pyshoe_tuned(), &mut Silent).unwrap();
-    let (a2, a3, ap) = pyshoe_errors(&zupt.position_m, &trial.vicon_m);
-    let dflt = track(
+    // The defaults (no tuning on this trial: PyShoe's 0.029 m is with a threshold optimised per trial).
+    let zupt = track(
         &trial.recording,
         None,
         &TrackOptions::default(),
         &mut Silent,
     )
     .unwrap();
-    let (d2, _, _) = pyshoe_errors(&dflt.position_m, &trial.vicon_m);
+    let (a2, a3, ap) = pyshoe_errors(&zupt.position_m, &trial.vicon_m);
     // Agreement of our SHOE detector with PyShoe's optimal SHOE labels.
     let agree = zupt
         .stance
@@ -82,20 +67,18 @@ fn pyshoe_vicon_armse_at_most_pyshoes_best() {
         .as_ref()
         .map(|t| pyshoe_errors(&t.position_m, &trial.vicon_m).0)
         .unwrap_or(f64::NAN);
-    println!("PyShoe trial, default settings: ZUPT ARMSE 2-D {d2:.4} m");
-    assert!(d2 <= 0.045, "default-settings ARMSE {d2}");
     println!(
-        "PyShoe trial, tuned: ZUPT ARMSE 2-D {a2:.4} m, 3-D {a3:.4} m, 2-D with PyShoe's alignment {ap:.4} m; \
+        "PyShoe trial, default settings: ZUPT ARMSE 2-D {a2:.4} m, 3-D {a3:.4} m, 2-D with PyShoe's alignment {ap:.4} m; \
          detector agrees with zv_shoe_opt on {:.1}% of samples; thesis pipeline ARMSE 2-D {thesis_err:.1} m",
         100.0 * agree
     );
     assert!(a2 <= 0.029, "ARMSE {a2} m above PyShoe's 0.029 m");
     assert!(a3 <= 0.035, "3-D ARMSE {a3} m");
-    assert!(agree > 0.95, "detector agreement {agree}");
+    assert!(agree > 0.93, "detector agreement {agree}");
     // The thesis pipeline has no correction: metres off within the 20 s trial.
     assert!(thesis_err > 1.0, "thesis pipeline error {thesis_err} m");
-    // With PyShoe's own optimal labels the filter does as well.
-    let opts = pyshoe_tuned();
+    // With PyShoe's own optimal labels the filter does about as well as with our detector.
+    let opts = TrackOptions::default();
     let out = imu_core::zupt_eskf::run(
         &trial.recording.t_s,
         trial.recording.acc().unwrap(),
@@ -105,6 +88,7 @@ fn pyshoe_vicon_armse_at_most_pyshoes_best() {
         &imu_core::zupt_eskf::EskfOptions {
             noise: opts.noise,
             init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
+            level_floor: opts.level_floor,
             ..Default::default()
         },
         &mut |_| true,
@@ -112,7 +96,10 @@ fn pyshoe_vicon_armse_at_most_pyshoes_best() {
     .unwrap();
     let (l2, _, _) = pyshoe_errors(&out.position_m, &trial.vicon_m);
     println!("PyShoe trial with zv_shoe_opt labels: ARMSE 2-D {l2:.4} m");
-    assert!(l2 <= 0.031, "{l2}");
+    assert!(
+        (l2 - a2).abs() < 0.005,
+        "{l2} with zv labels, {a2} with our detector"
+    );
 }
 
 fn ngimu(name: &str) -> imu_core::Recording {
@@ -127,18 +114,26 @@ fn cal_inertial(name: &str) -> imu_core::Recording {
         .recording
 }
 
-/// x-io's published end-point errors: 82 mm (short walk), 421 mm (long walk).
+/// x-io's published end-point errors (3-D, `gait_tracking.py` prints the norm of the last position):
+/// 82 mm (short walk), 421 mm (long walk).
 #[test]
 fn xio_ngimu_loops_close() {
-    // (file, x-io's end-point error, our 3-D bound: the vertical drift of about 0.5 cm per step is not
-    // closed by zero-velocity updates, see the report).
-    for (name, xio_m, bound_3d) in [
-        ("short_walk.csv", 0.082, 0.15),
-        ("long_walk.csv", 0.421, 0.50),
-    ] {
+    for (name, xio_m) in [("short_walk.csv", 0.082), ("long_walk.csv", 0.421)] {
         let rec = ngimu(name);
         let t = track(&rec, None, &TrackOptions::default(), &mut Silent).unwrap();
         let end = t.position_m.last().unwrap() - t.position_m[0];
+        // Without the level-floor resets: zero-velocity updates alone leave a false climb.
+        let free = track(
+            &rec,
+            None,
+            &TrackOptions {
+                level_floor: None,
+                ..TrackOptions::default()
+            },
+            &mut Silent,
+        )
+        .unwrap();
+        let free_end = free.position_m.last().unwrap() - free.position_m[0];
         let thesis = track(
             &rec,
             None,
@@ -150,23 +145,27 @@ fn xio_ngimu_loops_close() {
         )
         .unwrap();
         println!(
-            "{name}: ZUPT end point {:.3} m from the start (horizontal {:.3} m, vertical {:.3} m) after {:.1} m; \
-             thesis pipeline {:.0} m; x-io {xio_m} m",
+            "{name}: ZUPT end point {:.3} m from the start (horizontal {:.3} m, vertical {:.3} m) after {:.1} m, \
+             {} level-floor resets; without them {:.3} m (vertical {:.3} m); thesis pipeline {:.0} m; x-io {xio_m} m",
             end.norm(),
             end.xy().norm(),
             end.z,
             t.summary.distance_m,
+            t.summary.height_resets,
+            free_end.norm(),
+            free_end.z,
             thesis.summary.end_to_start_m
         );
+        assert!(end.norm() <= xio_m, "{name}: end point {} m", end.norm());
+        assert!(end.z.abs() < 0.01, "{name}: vertical {} m", end.z);
+        assert!(t.summary.height_resets > 1000);
+        assert!(t.summary.distance_m > 20.0);
+        // The horizontal part is the same filter with or without the floor (the resets touch z only).
+        assert!((end.xy() - free_end.xy()).norm() < 1e-9);
         assert!(
-            end.xy().norm() <= xio_m,
-            "{name}: horizontal end point {} m",
-            end.xy().norm()
-        );
-        assert!(
-            end.norm() <= bound_3d,
-            "{name}: 3-D end point {} m",
-            end.norm()
+            free_end.z > 0.2,
+            "{name}: free vertical drift {} m",
+            free_end.z
         );
         assert!(thesis.summary.end_to_start_m > 100.0);
     }

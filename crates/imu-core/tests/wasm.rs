@@ -151,14 +151,13 @@ fn position_pyshoe_armse_in_browser() {
     use imu_core::track_metrics::{align_least_squares, armse};
     let text = include_str!("../../../tests/fixtures/pyshoe-vicon/2017-11-22-11-48-35.csv");
     let trial = imu_core::import::pyshoe::read(text).unwrap();
-    let mut o = TrackOptions {
-        threshold: Some(2.5e4),
-        min_still_s: 0.005,
-        gyr_bias_floor_rad_s: 0.5_f64.to_radians(),
-        ..TrackOptions::default()
-    };
-    o.noise.acc_mps2_per_sqrt_hz = 0.02;
-    let t = track(&trial.recording, None, &o, &mut imu_core::Silent).unwrap();
+    let t = track(
+        &trial.recording,
+        None,
+        &TrackOptions::default(),
+        &mut imu_core::Silent,
+    )
+    .unwrap();
     // PyShoe's ground truth is in its reflected (y -> -y) frame: see position_real.rs.
     let est: Vec<_> = t
         .position_m
@@ -168,10 +167,25 @@ fn position_pyshoe_armse_in_browser() {
     let a = align_least_squares(&est, &trial.vicon_m).apply_all(&est);
     let e = armse(&a, &trial.vicon_m, 2);
     console_log!(
-        "wasm PyShoe trial: ZUPT ARMSE 2-D {:.4} m (PyShoe 0.029 m)",
+        "wasm PyShoe trial, default settings: ZUPT ARMSE 2-D {:.4} m (PyShoe 0.029 m)",
         e
     );
     assert!(e <= 0.029, "ARMSE {e}");
+}
+
+#[wasm_bindgen_test]
+fn position_xio_short_walk_closes_in_browser() {
+    use imu_core::position::{track, TrackOptions};
+    let text = include_str!("../../../tests/fixtures/xio-gait/short_walk.csv");
+    let rec = imu_core::import::xio::read_ngimu(text).unwrap().recording;
+    let t = track(&rec, None, &TrackOptions::default(), &mut imu_core::Silent).unwrap();
+    let end = (t.position_m.last().unwrap() - t.position_m[0]).norm();
+    console_log!(
+        "wasm x-io short walk: end point {:.3} m from the start after {:.1} m (x-io 0.082 m)",
+        end,
+        t.summary.distance_m
+    );
+    assert!(end <= 0.082, "end point {end} m");
 }
 
 #[wasm_bindgen_test]
