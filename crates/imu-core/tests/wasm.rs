@@ -350,8 +350,8 @@ fn accel_gyro_imucal_ferraris_in_browser() {
     };
     let r = calibrate_gyrometer(&s.recording, None, None, &g, &mut imu_core::Silent).unwrap();
     let want = [1.96, -4.47, -3.65];
-    for i in 0..3 {
-        assert!((r.calibration.model.bias[i] - want[i]).abs() < 1.0);
+    for (got, want) in r.calibration.model.bias.iter().zip(want) {
+        assert!((got - want).abs() < 1.0, "gyro bias {got} vs imucal {want}");
     }
 }
 
