@@ -125,6 +125,23 @@ fn check_means(means: &[Vector3<f64>]) -> Result<(), CalibrationError> {
     Ok(())
 }
 
+/// At least `needed` distinct poses for `formulation`, or the error that says how many more to hold.
+fn enough_poses(
+    means: &[Vector3<f64>],
+    needed: usize,
+    formulation: &'static str,
+) -> Result<(), CalibrationError> {
+    let found = distinct(means);
+    if found < needed {
+        return Err(CalibrationError::TooFewPoses {
+            found,
+            needed,
+            formulation,
+        });
+    }
+    Ok(())
+}
+
 fn distinct(means: &[Vector3<f64>]) -> usize {
     let ivs: Vec<StaticInterval> = means
         .iter()
@@ -168,14 +185,7 @@ pub fn norm_only_thesis(
     progress: &mut dyn Progress,
 ) -> Result<AccelFit, CalibrationError> {
     check_means(means)?;
-    let found = distinct(means);
-    if found < NORM_ONLY_MIN_POSES {
-        return Err(CalibrationError::TooFewPoses {
-            found,
-            needed: NORM_ONLY_MIN_POSES,
-            formulation: "norm-only",
-        });
-    }
+    enough_poses(means, NORM_ONLY_MIN_POSES, "norm-only")?;
     let g2 = g * g;
     let cost = |p: &[f64]| {
         let k = Matrix3::from_row_slice(&p[..9]);
@@ -263,14 +273,7 @@ pub fn norm_only_improved(
     progress: &mut dyn Progress,
 ) -> Result<AccelFit, CalibrationError> {
     check_means(means)?;
-    let found = distinct(means);
-    if found < NORM_ONLY_MIN_POSES {
-        return Err(CalibrationError::TooFewPoses {
-            found,
-            needed: NORM_ONLY_MIN_POSES,
-            formulation: "norm-only",
-        });
-    }
+    enough_poses(means, NORM_ONLY_MIN_POSES, "norm-only")?;
     // Scale-aware box: K around 1/|a| * g, bias within half the largest reading (the data's own unit).
     let amax = means.iter().map(|m| m.norm()).fold(0.0, f64::max);
     if amax.is_nan() || amax <= 0.0 {
@@ -433,14 +436,7 @@ pub fn gyro_aided(
             "one rotation per pose is needed for the gyro-aided calibration".into(),
         ));
     }
-    let found = distinct(means);
-    if found < GYRO_AIDED_MIN_POSES {
-        return Err(CalibrationError::TooFewPoses {
-            found,
-            needed: GYRO_AIDED_MIN_POSES,
-            formulation: "gyro-aided",
-        });
-    }
+    enough_poses(means, GYRO_AIDED_MIN_POSES, "gyro-aided")?;
     // Start: bias ~ the mean reading, f_0 along pose 0's reading minus it.
     let centre = means.iter().fold(Vector3::zeros(), |s, m| s + m) / means.len() as f64;
     let mut f0 = (means[0] - centre)

@@ -278,6 +278,41 @@ fn meta(method: String, samples: usize, passes: usize, notes: String) -> Calibra
     }
 }
 
+/// What a least-squares fit of the improved methods found: the correction K = T_g^-1 and bias_g (rad/s),
+/// with the final cost (half the sum of squared residuals), the residual count and the LM passes.
+struct Fitted {
+    k: Matrix3<f64>,
+    bias: Vector3<f64>,
+    cost: f64,
+    residuals: usize,
+    passes: usize,
+}
+
+/// Turns a fit into the result: T_g = K^-1 (a singular K gets a sentence ending in `hint`), the RMS
+/// residual stored in the metadata under `quality_key`.
+fn finish(
+    fit: Fitted,
+    hint: &str,
+    mut me: CalibrationMeta,
+    quality_key: &str,
+    progress: &mut dyn Progress,
+) -> Result<GyroResult, CalibrationError> {
+    let t = fit.k.try_inverse().ok_or_else(|| {
+        CalibrationError::Degenerate(format!("the estimated gyro correction is singular: {hint}"))
+    })?;
+    let model = SensorModel::try_new(t, fit.bias)?;
+    let rms = (2.0 * fit.cost / fit.residuals as f64).sqrt();
+    if !progress.report(1.0, "gyrometer calibrated") {
+        return Err(CalibrationError::Cancelled);
+    }
+    me.quality.insert(quality_key.into(), rms);
+    Ok(GyroResult {
+        calibration: SensorCalibration::new(SensorKind::Gyrometer, model, me),
+        residual_rms: rms,
+        passes: fit.passes,
+    })
+}
+
 /// Gyro bias from still poses: the sample-weighted mean of the gyro over them (rad/s), with the spread.
 pub fn static_bias(poses: &[StaticInterval]) -> Option<Vector3<f64>> {
     let total: usize = poses
@@ -464,38 +499,35 @@ pub fn calibrate_gyrometer(
                 },
             );
             let (k, b) = unpack(lm.p.as_slice());
-            let t = k.try_inverse().ok_or_else(|| {
-                CalibrationError::Degenerate(
-                    "the estimated gyro correction is singular: turn the board about all three axes"
-                        .into(),
-                )
-            })?;
-            let model = SensorModel::try_new(t, b)?;
-            let rms = (2.0 * lm.cost / prob.n_residuals() as f64).sqrt();
-            if !progress.report(1.0, "gyrometer calibrated") {
-                return Err(CalibrationError::Cancelled);
-            }
-            let mut me = meta(
-                "improved: magnetometer-matched rotation over windows, Levenberg-Marquardt".into(),
-                n,
-                lm.iterations,
-                format!(
-                    "{} windows of {:.3} s{}",
-                    prob.windows.len(),
-                    len as f64 * dt,
-                    if mag.is_some() {
-                        ""
-                    } else {
-                        "; magnetometer used uncalibrated"
-                    }
-                ),
+            let notes = format!(
+                "{} windows of {:.3} s{}",
+                prob.windows.len(),
+                len as f64 * dt,
+                if mag.is_some() {
+                    ""
+                } else {
+                    "; magnetometer used uncalibrated"
+                }
             );
-            me.quality.insert("residual_rms_ut".into(), rms);
-            Ok(GyroResult {
-                calibration: SensorCalibration::new(SensorKind::Gyrometer, model, me),
-                residual_rms: rms,
-                passes: lm.iterations,
-            })
+            finish(
+                Fitted {
+                    k,
+                    bias: b,
+                    cost: lm.cost,
+                    residuals: prob.n_residuals(),
+                    passes: lm.iterations,
+                },
+                "turn the board about all three axes",
+                meta(
+                    "improved: magnetometer-matched rotation over windows, Levenberg-Marquardt"
+                        .into(),
+                    n,
+                    lm.iterations,
+                    notes,
+                ),
+                "residual_rms_ut",
+                progress,
+            )
         }
         GyroVariant::Gravity => {
             let p = poses();
@@ -548,30 +580,24 @@ pub fn calibrate_gyrometer(
                     ..Default::default()
                 },
             );
-            let k = Matrix3::from_row_slice(&lm.p.as_slice()[..9]);
-            let t = k.try_inverse().ok_or_else(|| {
-                CalibrationError::Degenerate(
-                    "the estimated gyro correction is singular: turn between poses about all three axes"
-                        .into(),
-                )
-            })?;
-            let model = SensorModel::try_new(t, bias)?;
-            let rms = (2.0 * lm.cost / prob.n_residuals() as f64).sqrt();
-            if !progress.report(1.0, "gyrometer calibrated") {
-                return Err(CalibrationError::Cancelled);
-            }
-            let mut me = meta(
-                "improved: gravity directions between still poses (imu_tk-like), Levenberg-Marquardt; bias from the poses".into(),
-                n,
-                lm.iterations,
-                format!("{} still poses, {} legs", p.len(), prob.legs.len()),
-            );
-            me.quality.insert("residual_rms_unit".into(), rms);
-            Ok(GyroResult {
-                calibration: SensorCalibration::new(SensorKind::Gyrometer, model, me),
-                residual_rms: rms,
-                passes: lm.iterations,
-            })
+            finish(
+                Fitted {
+                    k: Matrix3::from_row_slice(&lm.p.as_slice()[..9]),
+                    bias,
+                    cost: lm.cost,
+                    residuals: prob.n_residuals(),
+                    passes: lm.iterations,
+                },
+                "turn between poses about all three axes",
+                meta(
+                    "improved: gravity directions between still poses (imu_tk-like), Levenberg-Marquardt; bias from the poses".into(),
+                    n,
+                    lm.iterations,
+                    format!("{} still poses, {} legs", p.len(), prob.legs.len()),
+                ),
+                "residual_rms_unit",
+                progress,
+            )
         }
     }
 }
