@@ -1,20 +1,16 @@
 //! `imu-lab calibrate` end to end: simulated recordings with known truth, the real imucal session, and bad input.
 
+mod common;
+
+use common::bin;
 use imu_core::calibration::{CalibrationMeta, CalibrationSet, SensorCalibration, SensorKind};
 use imu_core::calibration_file::{from_json, to_json};
 use imu_core::recording_csv::write_csv;
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig, Simulated};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_imu-lab"))
-}
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("imu-lab-calibrate-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::tmp("calibrate-cli", name)
 }
 
 fn sim(scenario: Scenario, seed: u64) -> Simulated {

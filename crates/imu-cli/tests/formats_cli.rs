@@ -1,26 +1,15 @@
 //! `imu-lab convert` and `imu-lab allan` end to end, on the fixtures and on synthetic noise.
 
+mod common;
+
+use common::{bin, fixture};
 use imu_core::recording_csv::{read_csv, write_csv};
 use imu_core::{Recording, Sample};
 use nalgebra::Vector3;
 use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_imu-lab"))
-}
-
-fn fixture(rel: &str) -> PathBuf {
-    PathBuf::from(format!(
-        "{}/../../tests/fixtures/{rel}",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-}
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("imu-lab-formats-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::tmp("formats-cli", name)
 }
 
 #[test]

@@ -1,23 +1,12 @@
 //! `imu-lab track` end to end on the fixtures: the track CSV, the summary line and the drift budget.
 
+mod common;
+
+use common::{bin, fixture};
 use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_imu-lab"))
-}
-
-fn fixture(rel: &str) -> PathBuf {
-    PathBuf::from(format!(
-        "{}/../../tests/fixtures/{rel}",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-}
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("imu-lab-track-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::tmp("track-cli", name)
 }
 
 fn last_position(csv: &str) -> (f64, f64, f64) {

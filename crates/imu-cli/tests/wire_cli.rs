@@ -1,19 +1,18 @@
 //! `imu-lab encode` / `imu-lab decode` end to end, on a real recording (PyShoe, 200 Hz).
 
+mod common;
+
+use common::run;
 use imu_core::recording_csv::read_csv;
 use std::path::PathBuf;
-use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_imu-lab");
 const PYSHOE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/../../tests/fixtures/pyshoe-vicon/2017-11-22-11-48-35.csv"
 );
 
 fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("imu-lab-wire-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+    common::tmp("wire-cli", name)
 }
 
 /// The PyShoe recording as a canonical recording CSV (t_s, acc m/s^2, gyr rad/s).
@@ -28,13 +27,18 @@ fn canonical_csv() -> String {
     out
 }
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let o = Command::new(BIN).args(args).output().unwrap();
-    (
-        o.status.success(),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+/// `imu-lab encode REC --out BIN` at the MPU-9250's widest ranges (16 g, 2000 deg/s).
+fn encode(rec: &std::path::Path, bin: &std::path::Path) -> (bool, String, String) {
+    run([
+        "encode",
+        rec.to_str().unwrap(),
+        "--out",
+        bin.to_str().unwrap(),
+        "--accel-range",
+        "16",
+        "--gyro-range",
+        "2000",
+    ])
 }
 
 fn count(stdout: &str, label: &str) -> u64 {
@@ -57,19 +61,10 @@ fn round_trip_is_within_half_a_count() {
     std::fs::write(&rec_path, canonical_csv()).unwrap();
     let bin = tmp("rec.bin");
     let back = tmp("back.csv");
-    let (ok, out, err) = run(&[
-        "encode",
-        rec_path.to_str().unwrap(),
-        "--out",
-        bin.to_str().unwrap(),
-        "--accel-range",
-        "16",
-        "--gyro-range",
-        "2000",
-    ]);
+    let (ok, out, err) = encode(&rec_path, &bin);
     assert!(ok, "{out}{err}");
     assert!(!out.contains("warning"), "{out}");
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run([
         "decode",
         bin.to_str().unwrap(),
         "--out",
@@ -107,16 +102,7 @@ fn corrupted_stream_exits_zero_and_reports_drops() {
     let rec_path = tmp("rec2.csv");
     std::fs::write(&rec_path, canonical_csv()).unwrap();
     let bin = tmp("rec2.bin");
-    let (ok, out, err) = run(&[
-        "encode",
-        rec_path.to_str().unwrap(),
-        "--out",
-        bin.to_str().unwrap(),
-        "--accel-range",
-        "16",
-        "--gyro-range",
-        "2000",
-    ]);
+    let (ok, out, err) = encode(&rec_path, &bin);
     assert!(ok, "{out}{err}");
     let mut bytes = std::fs::read(&bin).unwrap();
     // The stream is a 26-byte config frame then 200 data frames of 31 bytes, repeated: flip a
@@ -128,7 +114,7 @@ fn corrupted_stream_exits_zero_and_reports_drops() {
     let bad = tmp("bad.bin");
     std::fs::write(&bad, &bytes).unwrap();
     let back = tmp("bad.csv");
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run([
         "decode",
         bad.to_str().unwrap(),
         "--out",
@@ -160,7 +146,7 @@ fn text_streams_need_a_rate() {
     )
     .unwrap();
     let back = tmp("motioncal.csv");
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run([
         "decode",
         text.to_str().unwrap(),
         "--out",
@@ -168,7 +154,7 @@ fn text_streams_need_a_rate() {
     ]);
     assert!(!ok);
     assert!(err.contains("--rate"), "{err}");
-    let (ok, out, err) = run(&[
+    let (ok, out, err) = run([
         "decode",
         text.to_str().unwrap(),
         "--out",
@@ -188,7 +174,7 @@ fn text_streams_need_a_rate() {
 #[test]
 fn unreadable_or_unknown_input_is_an_error_with_a_sentence() {
     let out = tmp("never.csv");
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run([
         "decode",
         "/nonexistent/stream.bin",
         "--out",
@@ -200,7 +186,7 @@ fn unreadable_or_unknown_input_is_an_error_with_a_sentence() {
     );
     let prose = tmp("prose.txt");
     std::fs::write(&prose, "This is not a stream.\nNor is this.\n").unwrap();
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run([
         "decode",
         prose.to_str().unwrap(),
         "--out",
@@ -209,21 +195,21 @@ fn unreadable_or_unknown_input_is_an_error_with_a_sentence() {
     assert!(!ok && err.contains("neither an imu-wire stream"), "{err}");
     let empty = tmp("empty.bin");
     std::fs::write(&empty, b"").unwrap();
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run([
         "decode",
         empty.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("empty"), "{err}");
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run([
         "encode",
         prose.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("cannot read the recording"), "{err}");
-    let (ok, _, err) = run(&[
+    let (ok, _, err) = run([
         "encode",
         PYSHOE,
         "--out",
