@@ -1,5 +1,5 @@
 // Frame-time benchmark of the Live screen: the simulated board at RATE Hz (default 1000), all four plots
-// visible, measured for SECONDS (default 10) after a warm-up.
+// visible, measured for SECONDS_MEASURED (default 10) after a warm-up; EXTRA appends URL parameters (e.g. "&rate=200").
 //
 // Frame time = from the frame's requestAnimationFrame timestamp to a task posted from inside the frame (it runs
 // after the frame's rAF callbacks, the effects they trigger, style, layout and paint): the main-thread work of
@@ -23,7 +23,7 @@ const server = await serve(DIST);
 const browser = await launch();
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  await page.goto(`${server.url}?rate=${RATE}&motion=tumble`, { waitUntil: 'load' });
+  await page.goto(`${server.url}?rate=${RATE}&motion=tumble${process.env.EXTRA || ""}`, { waitUntil: 'load' });
   await page.waitForSelector('#live-acc', { timeout: 30000 });
   await page.waitForTimeout(3000);
   const r = await page.evaluate(async (seconds) => {

@@ -14,10 +14,6 @@ use nalgebra::Vector3;
 
 use crate::plot::MinMaxBuffer;
 
-/// The Live screen draws one of its plots per animation frame (round-robin over this many slots), so a
-/// frame costs one plot, not four: each plot still redraws at display rate / 4 (15 Hz at 60 Hz).
-pub const PLOT_SLOTS: u64 = 4;
-
 /// Seconds of live data shown by the Live plots.
 pub const LIVE_WINDOW_S: f64 = 10.0;
 /// Pixel columns of the Live plots (their canvas width minus the axis labels, roughly).
@@ -126,6 +122,21 @@ pub struct LinkView {
     pub resyncs: u64,
 }
 
+/// Least time between two updates of the Live screen's counters, ms: the text is read, not watched, and
+/// every update costs the page a style and layout pass (the link reports 50 times a second).
+pub const LINK_VIEW_PERIOD_MS: f64 = 250.0;
+
+impl LinkView {
+    /// Whether `next` should replace this view (shown at `shown_at_ms`) at `now_ms`: at once when an error
+    /// counter moved, otherwise once `LINK_VIEW_PERIOD_MS` has passed.
+    pub fn due(&self, shown_at_ms: f64, next: &LinkView, now_ms: f64) -> bool {
+        next.dropped != self.dropped
+            || next.crc_errors != self.crc_errors
+            || next.resyncs != self.resyncs
+            || now_ms - shown_at_ms >= LINK_VIEW_PERIOD_MS
+    }
+}
+
 /// The simulated board's motion and distortion are the source module's own types.
 pub use crate::source::{Distortion, Motion};
 
@@ -137,6 +148,8 @@ pub struct AppState {
     dirty: StoredValue<bool>,
     pub live: StoredValue<LiveBuffers>,
     pub link: RwSignal<LinkView>,
+    /// The newest counters and when `link` last changed, ms (see `show_link`).
+    link_latest: StoredValue<(LinkView, f64)>,
     /// Board and source messages, newest last.
     pub messages: RwSignal<Vec<String>>,
     /// Whether a source is streaming.
@@ -173,6 +186,7 @@ impl AppState {
             dirty: StoredValue::new(false),
             live: StoredValue::new(LiveBuffers::default()),
             link: RwSignal::new(LinkView::default()),
+            link_latest: StoredValue::new((LinkView::default(), f64::NEG_INFINITY)),
             messages: RwSignal::new(Vec::new()),
             connected: RwSignal::new(false),
             source_name: RwSignal::new(String::new()),
@@ -260,6 +274,30 @@ impl AppState {
         self.recording_version.update(|v| *v += 1);
     }
 
+    /// Takes the link's counters at `now_ms`; `link` (and the text showing it) changes a few times a second,
+    /// or at once when an error counter moved.
+    pub fn show_link(&self, view: LinkView, now_ms: f64) {
+        let (_, shown_at) = self.link_latest.get_value();
+        let due = self
+            .link
+            .with_untracked(|shown| shown.due(shown_at, &view, now_ms));
+        if due {
+            self.link.set(view);
+            self.link_latest.set_value((view, now_ms));
+        } else {
+            self.link_latest.set_value((view, shown_at));
+        }
+    }
+
+    /// Shows the newest counters now (the source ended).
+    pub fn flush_link(&self) {
+        let (view, at) = self.link_latest.get_value();
+        if self.link.get_untracked() != view {
+            self.link.set(view);
+            self.link_latest.set_value((view, at));
+        }
+    }
+
     /// Adds a status message (board status, disconnects, errors), keeping the last few.
     pub fn message(&self, text: impl Into<String>) {
         let text = text.into();
@@ -283,25 +321,20 @@ impl AppState {
         self.dirty.set_value(true);
     }
 
-    /// Runs the animation-frame loop: bumps `frame` once per display frame when data changed, and for
-    /// `PLOT_SLOTS - 1` frames after, so plots drawn round-robin (one slot per frame) all show the last data.
+    /// Runs the animation-frame loop: bumps `frame` once per display frame when data changed since the
+    /// last frame (plots redraw then, all of them: a live plot redraw is a cached background plus traces).
     pub fn start_frame_loop(self) {
-        fn tick(s: AppState, pending: u64) {
-            let mut pending = pending;
+        fn tick(s: AppState) {
             if s.dirty.try_get_value() == Some(true) {
                 s.dirty.set_value(false);
-                pending = PLOT_SLOTS;
-            }
-            if pending > 0 {
                 s.frame.update(|f| *f += 1);
-                pending -= 1;
             }
             // The loop ends when the state is disposed (the app was unmounted).
             if s.dirty.try_get_value().is_some() {
-                request_animation_frame(move || tick(s, pending));
+                request_animation_frame(move || tick(s));
             }
         }
-        request_animation_frame(move || tick(self, 0));
+        request_animation_frame(move || tick(self));
     }
 }
 
@@ -328,6 +361,51 @@ mod tests {
             mag: Some(Vector3::new(20.0 + t, 0.0, -40.0)),
             temp_c: Some(25.0),
         }
+    }
+
+    #[test]
+    fn link_counters_update_a_few_times_a_second_but_errors_at_once() {
+        let shown = LinkView {
+            rate_hz: 1000.0,
+            frames: 100,
+            ..Default::default()
+        };
+        let more = LinkView {
+            frames: 120,
+            ..shown
+        };
+        assert!(!shown.due(1000.0, &more, 1000.0 + 20.0));
+        assert!(!shown.due(1000.0, &more, 1000.0 + LINK_VIEW_PERIOD_MS - 1.0));
+        assert!(shown.due(1000.0, &more, 1000.0 + LINK_VIEW_PERIOD_MS));
+        let crc = LinkView {
+            crc_errors: 1,
+            ..more
+        };
+        assert!(shown.due(1000.0, &crc, 1000.0 + 20.0));
+        // Never shown yet.
+        assert!(shown.due(f64::NEG_INFINITY, &more, 0.0));
+    }
+
+    #[test]
+    fn show_link_holds_the_newest_counters_until_due() {
+        let owner = Owner::new();
+        owner.with(|| {
+            let s = AppState::new();
+            let v = |frames| LinkView {
+                frames,
+                ..Default::default()
+            };
+            s.show_link(v(10), 0.0);
+            assert_eq!(s.link.get_untracked().frames, 10);
+            s.show_link(v(20), 20.0);
+            s.show_link(v(30), 40.0);
+            assert_eq!(s.link.get_untracked().frames, 10);
+            s.show_link(v(40), 260.0);
+            assert_eq!(s.link.get_untracked().frames, 40);
+            s.show_link(v(50), 280.0);
+            s.flush_link();
+            assert_eq!(s.link.get_untracked().frames, 50);
+        });
     }
 
     #[test]

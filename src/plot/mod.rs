@@ -6,11 +6,15 @@
 
 pub mod canvas;
 pub mod decimate;
+pub mod live_plot;
 pub mod png;
+pub mod raster;
 pub mod scatter3d;
+pub mod sticky_range;
 pub mod time_series;
 
 pub use canvas::PlotCanvas;
 pub use decimate::{decimate, Bucket, MinMaxBuffer};
+pub use live_plot::{LiveLayer, LivePlot, PlotArea};
 pub use scatter3d::{draw_scatter, Coverage, PointSet, ScatterSpec, View3d};
 pub use time_series::{draw_path, draw_series, Layer, LayerStyle, PlotError, SeriesSpec};

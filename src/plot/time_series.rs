@@ -4,6 +4,7 @@
 //! redraw costs O(width) whatever the sample rate. Each channel is drawn as one polyline that visits the
 //! min and the max of every column, which is exactly what a full-resolution trace would light up.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
@@ -56,16 +57,18 @@ pub enum PlotError {
     Draw(String),
 }
 
-fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+pub(crate) fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
 
-fn pale(c: RGBColor) -> RGBColor {
+pub(crate) fn pale(c: RGBColor) -> RGBColor {
     let mix = |v: u8| ((v as u16 + 2 * 255) / 3) as u8;
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
-fn root_of(canvas: &HtmlCanvasElement) -> Result<DrawingArea<CanvasBackend, Shift>, PlotError> {
+pub(crate) fn root_of(
+    canvas: &HtmlCanvasElement,
+) -> Result<DrawingArea<CanvasBackend, Shift>, PlotError> {
     let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or(PlotError::NoContext)?;
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
@@ -81,6 +84,39 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
         lo.abs().max(1.0) * 0.05
     };
     (lo - pad, hi + pad)
+}
+
+/// A time-series chart on `root`: caption, mesh with tick labels, over `x` (s) and `y` (the unit). Shared by
+/// [`draw_series`] and the live plots' cached background (`super::live_plot`), so both look the same.
+pub(crate) fn draw_axes<'a>(
+    root: &DrawingArea<CanvasBackend, Shift>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    x_label: &dyn Fn(&f64) -> String,
+    y_label: &dyn Fn(&f64) -> String,
+) -> Result<ChartContext<'a, CanvasBackend, Cartesian2d<RangedCoordf64, RangedCoordf64>>, PlotError>
+{
+    let mut chart = ChartBuilder::on(root)
+        .margin(6)
+        .caption(caption, ("sans-serif", 14))
+        .x_label_area_size(22)
+        .y_label_area_size(52)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_labels(6)
+        .y_labels(5)
+        // Bold grid lines only: the light ones cost dozens of canvas strokes per redraw.
+        .max_light_lines(0)
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(220, 220, 220))
+        .x_label_formatter(x_label)
+        .y_label_formatter(y_label)
+        .draw()
+        .map_err(draw_err)?;
+    Ok(chart)
 }
 
 /// Draws `layers` of `N`-channel min/max buckets against time. An empty plot shows its axes and
@@ -111,28 +147,10 @@ pub fn draw_series<const N: usize>(
             (t0.is_finite() && t1 > t0).then_some((t0, t1))
         })
         .unwrap_or((0.0, 1.0));
-    let mut chart = ChartBuilder::on(&root)
-        .margin(6)
-        .caption(
-            format!("{} ({})", spec.title, spec.unit),
-            ("sans-serif", 14),
-        )
-        .x_label_area_size(22)
-        .y_label_area_size(52)
-        .build_cartesian_2d(t0..t1, lo..hi)
-        .map_err(draw_err)?;
-    chart
-        .configure_mesh()
-        .x_labels(6)
-        .y_labels(5)
-        // Bold grid lines only: the light ones cost dozens of canvas strokes per redraw (Live frame time).
-        .max_light_lines(0)
-        .light_line_style(RGBColor(238, 238, 238))
-        .bold_line_style(RGBColor(220, 220, 220))
-        .x_label_formatter(&|t| format!("{t:.1} s"))
-        .y_label_formatter(&|v| format!("{v:.3}"))
-        .draw()
-        .map_err(draw_err)?;
+    let caption = format!("{} ({})", spec.title, spec.unit);
+    let x_label = |t: &f64| format!("{t:.1} s");
+    let y_label = |v: &f64| format!("{v:.3}");
+    let mut chart = draw_axes(&root, &caption, (t0, t1), (lo, hi), &x_label, &y_label)?;
     let mut any = false;
     for layer in layers {
         for ch in 0..N {

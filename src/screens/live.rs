@@ -2,11 +2,14 @@
 //! messages, time series of accelerometer, gyrometer, magnetometer and temperature (raw, and calibrated
 //! when a calibration is active), Record / Stop and CSV export of the recording.
 
+use std::cell::RefCell;
+use std::rc::Rc;
+
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
-use crate::plot::{draw_series, Layer, LayerStyle, MinMaxBuffer, PlotCanvas, SeriesSpec};
-use crate::state::{use_app_state, AppState, LiveBuffers, LIVE_WINDOW_S, PLOT_SLOTS};
+use crate::plot::{LayerStyle, LiveLayer, LivePlot, MinMaxBuffer, PlotCanvas};
+use crate::state::{use_app_state, AppState, LiveBuffers, LIVE_WINDOW_S};
 
 /// Which live buffer a plot shows.
 #[derive(Clone, Copy)]
@@ -24,62 +27,52 @@ fn raw_and_cal(l: &LiveBuffers, c: Channel3) -> (&MinMaxBuffer<3>, &MinMaxBuffer
     }
 }
 
-/// The x range of a live plot: the last `LIVE_WINDOW_S` seconds up to the newest sample.
-fn window_of<const N: usize>(b: &MinMaxBuffer<N>) -> Option<(f64, f64)> {
-    b.time_range().map(|(_, t1)| (t1 - LIVE_WINDOW_S, t1))
-}
-
-/// Redraws a 3-channel live plot on the animation frames of its round-robin `slot` (see `PLOT_SLOTS`).
+/// Redraws a 3-channel live plot on every animation frame that brought data: calibrated over faint raw
+/// when a calibration is active, raw alone otherwise.
 fn live_plot3(
     state: AppState,
-    slot: u64,
     node: NodeRef<Canvas>,
     title: &'static str,
     unit: &'static str,
     c: Channel3,
     err: WriteSignal<Option<String>>,
 ) {
+    let plot = Rc::new(RefCell::new(LivePlot::new(
+        title,
+        unit,
+        ["x", "y", "z"],
+        LIVE_WINDOW_S,
+    )));
     Effect::new(move |_| {
-        if state.frame.get() % PLOT_SLOTS != slot {
-            return;
-        }
+        state.frame.track();
         let calibrated = state.active.with(|a| a.is_some());
         let Some(canvas) = node.get() else { return };
         let result = state.live.with_value(|l| {
             let (raw, cal) = raw_and_cal(l, c);
-            let raw_b: Vec<_> = raw.buckets().copied().collect();
-            let cal_b: Vec<_> = cal.buckets().copied().collect();
-            let spec = SeriesSpec {
-                title,
-                unit,
-                channels: ["x", "y", "z"],
-                x_range: window_of(raw),
-            };
-            if calibrated && !cal_b.is_empty() {
-                draw_series(
+            let mut plot = plot.borrow_mut();
+            if calibrated && !cal.is_empty() {
+                plot.draw(
                     &canvas,
-                    &spec,
                     &[
-                        Layer {
+                        LiveLayer {
                             name: "raw",
                             style: LayerStyle::Faint,
-                            buckets: &raw_b,
+                            buffer: raw,
                         },
-                        Layer {
+                        LiveLayer {
                             name: "calibrated",
                             style: LayerStyle::Solid,
-                            buckets: &cal_b,
+                            buffer: cal,
                         },
                     ],
                 )
             } else {
-                draw_series(
+                plot.draw(
                     &canvas,
-                    &spec,
-                    &[Layer {
+                    &[LiveLayer {
                         name: "",
                         style: LayerStyle::Solid,
-                        buckets: &raw_b,
+                        buffer: raw,
                     }],
                 )
             }
@@ -100,7 +93,6 @@ pub fn LiveScreen() -> impl IntoView {
     let temp = NodeRef::<Canvas>::new();
     live_plot3(
         state,
-        0,
         acc,
         "Accelerometer",
         "m/s^2",
@@ -109,7 +101,6 @@ pub fn LiveScreen() -> impl IntoView {
     );
     live_plot3(
         state,
-        1,
         gyr,
         "Gyrometer",
         "rad/s",
@@ -118,33 +109,28 @@ pub fn LiveScreen() -> impl IntoView {
     );
     live_plot3(
         state,
-        2,
         mag,
         "Magnetometer",
         "uT",
         Channel3::Mag,
         set_plot_error,
     );
+    let temp_plot = Rc::new(RefCell::new(LivePlot::new(
+        "Temperature",
+        "degC",
+        ["T"],
+        LIVE_WINDOW_S,
+    )));
     Effect::new(move |_| {
-        if state.frame.get() % PLOT_SLOTS != 3 {
-            return;
-        }
+        state.frame.track();
         let Some(canvas) = temp.get() else { return };
         let result = state.live.with_value(|l| {
-            let b: Vec<_> = l.temp.buckets().copied().collect();
-            let spec = SeriesSpec {
-                title: "Temperature",
-                unit: "degC",
-                channels: ["T"],
-                x_range: window_of(&l.temp),
-            };
-            draw_series(
+            temp_plot.borrow_mut().draw(
                 &canvas,
-                &spec,
-                &[Layer {
+                &[LiveLayer {
                     name: "",
                     style: LayerStyle::Solid,
-                    buckets: &b,
+                    buffer: &l.temp,
                 }],
             )
         });

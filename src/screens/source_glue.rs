@@ -142,10 +142,11 @@ pub fn link_view(s: &LinkStats) -> LinkView {
 pub fn on_event(state: AppState, ev: SourceEvent) {
     match ev {
         SourceEvent::Samples(s) => state.ingest(&s),
-        SourceEvent::Stats(s) => state.link.set(link_view(&s)),
+        SourceEvent::Stats(s) => state.show_link(link_view(&s), crate::source::runner::now_ms()),
         SourceEvent::Config(c) => state.message(format!("board configuration: {c:?}")),
         SourceEvent::Status(m) => state.message(m),
         SourceEvent::Disconnected(why) => {
+            state.flush_link();
             state.connected.set(false);
             let kept = state.recording.with_value(|r| r.len());
             state.message(format!(

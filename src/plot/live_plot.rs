@@ -1,0 +1,545 @@
+//! A live time-series plot cheap enough to redraw on every animation frame.
+//!
+//! A full plotters chart costs milliseconds, most of it in laying out text: plotters measures every
+//! caption, tick label and legend entry by adding a `<span>` to the page and reading its size, which forces
+//! a layout of the whole document each time. So the plot is split in two:
+//! - the **background** (white, caption, mesh, tick labels, "waiting for data") is drawn by plotters once
+//!   on an offscreen canvas, and again only when its key changes (canvas size, y range);
+//! - each frame composites in wasm (`super::raster`): a copy of the background's pixels, the traces as one
+//!   vertical run of pixels per column from the min to the max (in the background chart's pixel mapping),
+//!   and the legend (drawn once per set of layers) on top; one `putImageData` hands the frame to the canvas.
+//!
+//! The x axis is relative, "s ago" over a fixed `-window..0`, and the y range sticks to nice bounds
+//! (`super::sticky_range`), so the background is reused on nearly every frame.
+
+use plotters::coord::CoordTranslate;
+use wasm_bindgen::{Clamped, JsCast};
+use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ImageData};
+
+use super::decimate::{value_range, MinMaxBuffer};
+use super::raster::{PixelRect, Rgba};
+use super::sticky_range::{nice_step, StickyRange};
+use super::time_series::{
+    draw_axes, draw_err, pale, root_of, LayerStyle, PlotError, CHANNEL_COLORS,
+};
+
+/// Pixel mapping of a chart's plotting area: data (relative s, the unit) to canvas pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlotArea {
+    /// Pixel of (x.0, y.0), the lower left corner of the data range.
+    pub px0: (f64, f64),
+    /// Pixel of (x.1, y.1), the upper right corner.
+    pub px1: (f64, f64),
+    /// x range, s.
+    pub x: (f64, f64),
+    /// y range (the plot's unit).
+    pub y: (f64, f64),
+}
+
+impl PlotArea {
+    /// Canvas pixel of data point (`x` s, `y` unit); linear between the corners, as plotters maps.
+    pub fn map(&self, x: f64, y: f64) -> (f64, f64) {
+        let fx = (x - self.x.0) / (self.x.1 - self.x.0);
+        let fy = (y - self.y.0) / (self.y.1 - self.y.0);
+        (
+            self.px0.0 + fx * (self.px1.0 - self.px0.0),
+            self.px0.1 + fy * (self.px1.1 - self.px0.1),
+        )
+    }
+
+    /// The plotting area as (left, top, width, height) pixels.
+    pub fn rect(&self) -> (f64, f64, f64, f64) {
+        let (l, r) = (self.px0.0.min(self.px1.0), self.px0.0.max(self.px1.0));
+        let (t, b) = (self.px0.1.min(self.px1.1), self.px0.1.max(self.px1.1));
+        (l, t, r - l + 1.0, b - t + 1.0)
+    }
+}
+
+/// The pixels a trace lights in one pixel column: x is the column's left edge, top <= bottom (canvas
+/// rows grow downwards).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColumnSpan {
+    pub x: f64,
+    pub top: f64,
+    pub bottom: f64,
+}
+
+fn area_columns(area: &PlotArea) -> usize {
+    area.rect().2.max(1.0) as usize + 2
+}
+
+/// Turns min/max points (`x` s, min, max) into one vertical span per pixel column, drawn as filled
+/// rectangles instead of a stroked polyline: it lights the same pixels (every column from the min to the
+/// max, joined to the previous column) and costs the browser's rasteriser far less than a stroke of
+/// 1200 anti-aliased segments. Points older than `x_min` are skipped; columns without data between two
+/// points (a slow stream) get the straight line between the points' middles.
+pub fn column_spans(
+    points: impl Iterator<Item = (f64, f64, f64)>,
+    area: &PlotArea,
+    x_min: f64,
+    out: &mut Vec<ColumnSpan>,
+) {
+    out.clear();
+    // Raw extents per column first (several points can share a column).
+    let mut cols: Vec<(f64, f64, f64)> = Vec::with_capacity(area_columns(area));
+    for (x, lo, hi) in points {
+        if x < x_min || !(lo.is_finite() && hi.is_finite()) {
+            continue;
+        }
+        let (px, y_lo) = area.map(x, lo);
+        let (_, y_hi) = area.map(x, hi);
+        let col = px.floor();
+        let (top, bottom) = (y_lo.min(y_hi), y_lo.max(y_hi));
+        match cols.last_mut() {
+            Some(c) if c.0 == col => {
+                c.1 = c.1.min(top);
+                c.2 = c.2.max(bottom);
+            }
+            _ => cols.push((col, top, bottom)),
+        }
+    }
+    let mut prev: Option<(f64, f64, f64)> = None;
+    for &(col, top, bottom) in &cols {
+        if let Some((pc, pt, pb)) = prev {
+            let gap = col - pc;
+            if gap > 1.0 {
+                let (pm, cm) = ((pt + pb) / 2.0, (top + bottom) / 2.0);
+                let y_at = |f: f64| pm + f.clamp(0.0, 1.0) * (cm - pm);
+                // Column j carries the segment's piece from (j - pc - 1) / gap to (j - pc) / gap, so the
+                // columns share their end points.
+                let mut j = pc + 1.0;
+                while j < col {
+                    let (a, b) = (y_at((j - pc - 1.0) / gap), y_at((j - pc) / gap));
+                    out.push(ColumnSpan {
+                        x: j,
+                        top: a.min(b),
+                        bottom: a.max(b),
+                    });
+                    j += 1.0;
+                }
+                let last = y_at(1.0 - 1.0 / gap);
+                out.push(ColumnSpan {
+                    x: col,
+                    top: top.min(last),
+                    bottom: bottom.max(last),
+                });
+            } else {
+                // Touch the previous column so the trace has no vertical breaks.
+                out.push(ColumnSpan {
+                    x: col,
+                    top: top.min(pb),
+                    bottom: bottom.max(pt),
+                });
+            }
+        } else {
+            out.push(ColumnSpan {
+                x: col,
+                top,
+                bottom,
+            });
+        }
+        prev = Some((col, top, bottom));
+    }
+}
+
+/// One set of channels on a live plot, read straight from its decimated buffer.
+pub struct LiveLayer<'a, const N: usize> {
+    /// Appended to each channel name in the legend ("raw", "calibrated"); empty for a single layer.
+    pub name: &'a str,
+    pub style: LayerStyle,
+    pub buffer: &'a MinMaxBuffer<N>,
+}
+
+/// What the background was drawn for: a new key means a new background.
+#[derive(Debug, Clone, PartialEq)]
+struct BackgroundKey {
+    width: u32,
+    height: u32,
+    /// `None`: no data ("waiting for data" on a -1..1 axis).
+    y: Option<(f64, f64)>,
+}
+
+struct Background {
+    key: BackgroundKey,
+    /// The offscreen canvas plotters draws on (kept for the next redraw of the same size).
+    canvas: HtmlCanvasElement,
+    pixels: Rgba,
+    area: PlotArea,
+}
+
+struct Legend {
+    /// Label and style of every entry.
+    key: Vec<(String, LayerStyle)>,
+    pixels: Rgba,
+}
+
+/// A live plot of `N` channels over the last `window_s` seconds; keep one per canvas and call
+/// [`LivePlot::draw`] on each animation frame.
+pub struct LivePlot<const N: usize> {
+    title: &'static str,
+    unit: &'static str,
+    channels: [&'static str; N],
+    window_s: f64,
+    y: StickyRange,
+    background: Option<Background>,
+    legend: Option<Legend>,
+    /// The frame being composited (reused allocation).
+    frame: Rgba,
+    spans: Vec<ColumnSpan>,
+    /// Backgrounds drawn so far (cache misses).
+    redraws: u64,
+}
+
+fn offscreen(width: u32, height: u32) -> Result<HtmlCanvasElement, PlotError> {
+    let canvas: HtmlCanvasElement = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.create_element("canvas").ok())
+        .and_then(|e| e.dyn_into().ok())
+        .ok_or(PlotError::NoContext)?;
+    canvas.set_width(width);
+    canvas.set_height(height);
+    Ok(canvas)
+}
+
+fn context_of(canvas: &HtmlCanvasElement) -> Result<CanvasRenderingContext2d, PlotError> {
+    canvas
+        .get_context("2d")
+        .ok()
+        .flatten()
+        .and_then(|c| c.dyn_into().ok())
+        .ok_or(PlotError::NoContext)
+}
+
+fn pixels_of(ctx: &CanvasRenderingContext2d, width: u32, height: u32) -> Result<Rgba, PlotError> {
+    let data = ctx
+        .get_image_data(0, 0, width as i32, height as i32)
+        .map_err(draw_err)?
+        .data()
+        .0;
+    Rgba::from_data(width as usize, height as usize, data).ok_or_else(|| {
+        PlotError::Draw("the canvas returned a pixel buffer of the wrong size".into())
+    })
+}
+
+/// Colour and width (px) of a channel's trace.
+fn trace_of(style: LayerStyle, ch: usize) -> ([u8; 3], u32) {
+    let base = CHANNEL_COLORS[ch % CHANNEL_COLORS.len()];
+    match style {
+        LayerStyle::Solid => ([base.0, base.1, base.2], 2),
+        LayerStyle::Faint => {
+            let p = pale(base);
+            ([p.0, p.1, p.2], 1)
+        }
+    }
+}
+
+const LEGEND_FONT: &str = "11px sans-serif";
+const LEGEND_ROW_PX: f64 = 16.0;
+
+impl<const N: usize> LivePlot<N> {
+    pub fn new(
+        title: &'static str,
+        unit: &'static str,
+        channels: [&'static str; N],
+        window_s: f64,
+    ) -> Self {
+        LivePlot {
+            title,
+            unit,
+            channels,
+            window_s,
+            // Five tick intervals; shrink after 1.5 s (90 frames at 60 Hz) of using less than half the axis.
+            y: StickyRange::new(5, 90),
+            background: None,
+            legend: None,
+            frame: Rgba::default(),
+            spans: Vec::new(),
+            redraws: 0,
+        }
+    }
+
+    /// Backgrounds drawn so far: one per change of size or y range, not one per frame.
+    pub fn background_redraws(&self) -> u64 {
+        self.redraws
+    }
+
+    fn ensure_background(&mut self, key: BackgroundKey) -> Result<(), PlotError> {
+        if self.background.as_ref().map(|b| &b.key) == Some(&key) {
+            return Ok(());
+        }
+        let canvas = match self.background.take() {
+            Some(b) if b.key.width == key.width && b.key.height == key.height => b.canvas,
+            _ => offscreen(key.width, key.height)?,
+        };
+        let x = (-self.window_s, 0.0);
+        let y = key.y.unwrap_or((-1.0, 1.0));
+        let (p0, p1) = {
+            let root = root_of(&canvas)?;
+            let caption = format!(
+                "{} ({}), last {:.0} s",
+                self.title, self.unit, self.window_s
+            );
+            // As many decimals as the tick step needs (steps of 0.05 -> 2, of 5 -> 0).
+            let step = nice_step((y.1 - y.0) / 5.0);
+            let decimals = (-step.log10().floor()).clamp(0.0, 6.0) as usize;
+            let chart = draw_axes(&root, &caption, x, y, &|t| format!("{t:.0} s"), &|v| {
+                format!("{v:.decimals$}")
+            })?;
+            let spec = chart.as_coord_spec();
+            let corners = (spec.translate(&(x.0, y.0)), spec.translate(&(x.1, y.1)));
+            root.present().map_err(draw_err)?;
+            corners
+        };
+        let ctx = context_of(&canvas)?;
+        if key.y.is_none() {
+            ctx.set_font("14px sans-serif");
+            ctx.set_fill_style_str("rgb(0,0,0)");
+            ctx.set_text_align("center");
+            ctx.fill_text(
+                "waiting for data",
+                f64::from(key.width) / 2.0,
+                f64::from(key.height) / 2.0,
+            )
+            .map_err(draw_err)?;
+            ctx.set_text_align("start");
+        }
+        let pixels = pixels_of(&ctx, key.width, key.height)?;
+        self.redraws += 1;
+        self.background = Some(Background {
+            key,
+            canvas,
+            pixels,
+            area: PlotArea {
+                px0: (f64::from(p0.0), f64::from(p0.1)),
+                px1: (f64::from(p1.0), f64::from(p1.1)),
+                x,
+                y,
+            },
+        });
+        Ok(())
+    }
+
+    fn ensure_legend(
+        &mut self,
+        key: Vec<(String, LayerStyle)>,
+        max_w: f64,
+    ) -> Result<(), PlotError> {
+        if self.legend.as_ref().map(|l| &l.key) == Some(&key) {
+            return Ok(());
+        }
+        // Lay the entries out in rows as wide as the plotting area allows.
+        let probe = offscreen(1, 1)?;
+        let pctx = context_of(&probe)?;
+        pctx.set_font(LEGEND_FONT);
+        let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new()];
+        let mut x = 4.0;
+        let mut width = 0.0f64;
+        for (i, (label, _)) in key.iter().enumerate() {
+            let w = 18.0 + pctx.measure_text(label).map_err(draw_err)?.width() + 10.0;
+            let row_used = rows.last().is_some_and(|r| !r.is_empty());
+            if x + w > max_w && row_used {
+                rows.push(Vec::new());
+                x = 4.0;
+            }
+            if let Some(r) = rows.last_mut() {
+                r.push((i, x));
+            }
+            x += w;
+            width = width.max(x);
+        }
+        let (w, h) = (
+            width.ceil() as u32,
+            (rows.len() as f64 * LEGEND_ROW_PX + 4.0).ceil() as u32,
+        );
+        let canvas = offscreen(w, h)?;
+        let ctx = context_of(&canvas)?;
+        ctx.set_fill_style_str("rgba(255,255,255,0.8)");
+        ctx.fill_rect(0.0, 0.0, f64::from(w), f64::from(h));
+        ctx.set_stroke_style_str("rgb(200,200,200)");
+        ctx.set_line_width(1.0);
+        ctx.stroke_rect(0.5, 0.5, f64::from(w) - 1.0, f64::from(h) - 1.0);
+        ctx.set_font(LEGEND_FONT);
+        ctx.set_text_baseline("middle");
+        for (r, row) in rows.iter().enumerate() {
+            let y = 2.0 + (r as f64 + 0.5) * LEGEND_ROW_PX;
+            for &(i, x) in row {
+                let (label, style) = &key[i];
+                let (rgb, lw) = trace_of(*style, i % N.max(1));
+                ctx.set_fill_style_str(&format!("rgb({},{},{})", rgb[0], rgb[1], rgb[2]));
+                ctx.fill_rect(x, (y - f64::from(lw) / 2.0).round(), 14.0, f64::from(lw));
+                ctx.set_fill_style_str("rgb(0,0,0)");
+                ctx.fill_text(label, x + 18.0, y).map_err(draw_err)?;
+            }
+        }
+        let pixels = pixels_of(&ctx, w, h)?;
+        self.legend = Some(Legend { key, pixels });
+        Ok(())
+    }
+
+    /// Draws `layers` (oldest sample on the left, newest at 0 s) on `canvas`. The time reference is the
+    /// end of the first layer's newest bucket. An empty plot shows its axes and "waiting for data".
+    pub fn draw(
+        &mut self,
+        canvas: &HtmlCanvasElement,
+        layers: &[LiveLayer<N>],
+    ) -> Result<(), PlotError> {
+        let t_end = layers
+            .first()
+            .and_then(|l| l.buffer.time_range())
+            .map(|(_, t1)| t1);
+        let data = t_end.and_then(|_| value_range(layers.iter().flat_map(|l| l.buffer.buckets())));
+        let key = BackgroundKey {
+            width: canvas.width(),
+            height: canvas.height(),
+            y: self.y.update(data),
+        };
+        self.ensure_background(key)?;
+        let Some(bg) = self.background.as_ref() else {
+            return Err(PlotError::NoContext);
+        };
+        let area = bg.area;
+        self.frame.copy_from(&bg.pixels);
+        let (l, t, w, h) = area.rect();
+        if let (Some(t_end), Some(_)) = (t_end, data) {
+            let clip = PixelRect {
+                x0: l as i64,
+                y0: t as i64,
+                x1: (l + w) as i64,
+                y1: (t + h) as i64,
+            };
+            for layer in layers {
+                for ch in 0..N {
+                    let (rgb, lw) = trace_of(layer.style, ch);
+                    column_spans(
+                        layer
+                            .buffer
+                            .buckets()
+                            .map(|b| (b.t_s - t_end, b.min[ch], b.max[ch])),
+                        &area,
+                        -self.window_s - layer.buffer.bucket_s(),
+                        &mut self.spans,
+                    );
+                    let half = f64::from(lw) / 2.0;
+                    for sp in &self.spans {
+                        self.frame.fill_column(
+                            sp.x,
+                            lw,
+                            sp.top - half,
+                            sp.bottom + half,
+                            rgb,
+                            clip,
+                        );
+                    }
+                }
+            }
+            let legend_key: Vec<(String, LayerStyle)> = layers
+                .iter()
+                .flat_map(|layer| {
+                    self.channels.iter().map(move |c| {
+                        let label = if layer.name.is_empty() {
+                            (*c).to_string()
+                        } else {
+                            format!("{c} {}", layer.name)
+                        };
+                        (label, layer.style)
+                    })
+                })
+                .collect();
+            self.ensure_legend(legend_key, w - 12.0)?;
+            if let Some(lg) = &self.legend {
+                self.frame.blend(&lg.pixels, l as i64 + 6, t as i64 + 4);
+            }
+        }
+        let img = ImageData::new_with_u8_clamped_array_and_sh(
+            Clamped(&self.frame.data[..]),
+            self.frame.width as u32,
+            self.frame.height as u32,
+        )
+        .map_err(draw_err)?;
+        context_of(canvas)?
+            .put_image_data(&img, 0, 0)
+            .map_err(draw_err)?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_area_maps_corners_and_midpoints_linearly() {
+        // As plotters maps a 600 x 150 px area: x to the right, y upwards (pixel rows grow downwards).
+        let a = PlotArea {
+            px0: (58.0, 172.0),
+            px1: (658.0, 22.0),
+            x: (-10.0, 0.0),
+            y: (-5.0, 15.0),
+        };
+        assert_eq!(a.map(-10.0, -5.0), (58.0, 172.0));
+        assert_eq!(a.map(0.0, 15.0), (658.0, 22.0));
+        assert_eq!(a.map(-5.0, 5.0), (358.0, 97.0));
+        // 9.81 m/s^2 sits 14.81 / 20 of the way up.
+        let (_, y) = a.map(-1.0, 9.81);
+        assert!((y - (172.0 - 150.0 * 14.81 / 20.0)).abs() < 1e-9);
+        assert_eq!(a.rect(), (58.0, 22.0, 601.0, 151.0));
+    }
+
+    /// 100 px wide over -10..0 s (10 px per s), 100 px tall over 0..100 (1 px per unit), y up.
+    const AREA: PlotArea = PlotArea {
+        px0: (0.0, 100.0),
+        px1: (100.0, 0.0),
+        x: (-10.0, 0.0),
+        y: (0.0, 100.0),
+    };
+
+    #[test]
+    fn spans_hold_each_columns_extremes_and_join_the_neighbours() {
+        let mut out = Vec::new();
+        // Two points in column 10 (merged), then a jump up in column 11, then one too old to show.
+        let pts = [
+            (-9.0, 40.0, 50.0),
+            (-8.95, 45.0, 55.0),
+            (-8.85, 80.0, 90.0),
+            (-20.0, 0.0, 100.0),
+        ];
+        column_spans(pts.into_iter(), &AREA, -10.1, &mut out);
+        assert_eq!(out.len(), 2, "{out:?}");
+        let close = |s: ColumnSpan, x: f64, top: f64, bottom: f64| {
+            s.x == x && (s.top - top).abs() < 1e-9 && (s.bottom - bottom).abs() < 1e-9
+        };
+        assert!(close(out[0], 10.0, 45.0, 60.0), "{out:?}");
+        // Column 11 lights 10..20 (values 80..90) and reaches down to the previous column's top (45).
+        assert!(close(out[1], 11.0, 10.0, 45.0), "{out:?}");
+        // NaN points are skipped, not drawn.
+        column_spans([(-5.0, f64::NAN, 1.0)].into_iter(), &AREA, -10.1, &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn a_slow_stream_gets_straight_lines_between_its_points() {
+        let mut out = Vec::new();
+        // 1 Hz: points 10 columns apart, value 0 then 50.
+        column_spans(
+            [(-5.0, 0.0, 0.0), (-4.0, 50.0, 50.0)].into_iter(),
+            &AREA,
+            -10.1,
+            &mut out,
+        );
+        assert_eq!(out.len(), 11, "{out:?}");
+        let xs: Vec<f64> = out.iter().map(|s| s.x).collect();
+        assert_eq!(xs, (50..=60).map(f64::from).collect::<Vec<_>>());
+        // Every column between covers the line y = 100 - 5 (x - 50) over its width, joined without holes.
+        for w in out.windows(2) {
+            let joined = w[1].top <= w[0].bottom + 1e-9 && w[1].bottom >= w[0].top - 1e-9;
+            assert!(joined, "{w:?}");
+        }
+        // Column 55 carries the line from 4/10 to 5/10 of the way: values 20..25, pixels 75..80.
+        let mid = out[5];
+        assert!(
+            (mid.top - 75.0).abs() < 1e-9 && (mid.bottom - 80.0).abs() < 1e-9,
+            "{mid:?}"
+        );
+        assert!((out[10].top - 50.0).abs() < 1e-9 && (out[10].bottom - 55.0).abs() < 1e-9);
+    }
+}
