@@ -372,13 +372,8 @@ pub fn calibrate_gyrometer(
         }
         Ok(())
     };
-    let mag_cal = |m: &[Vector3<f64>]| -> Vec<Vector3<f64>> {
-        match mag {
-            Some(c) => c.model.correct_all(m),
-            None => m.to_vec(),
-        }
-    };
-    if opts.method == Method::Thesis {
+    // The magnetometer samples (uT), checked (present, finite, turning) and calibrated when `mag` is given.
+    let mag_samples = || -> Result<Vec<Vector3<f64>>, CalibrationError> {
         let m = rec
             .mag
             .as_deref()
@@ -387,7 +382,13 @@ pub fn calibrate_gyrometer(
             return Err(CalibrationError::NotFinite("magnetometer samples".into()));
         }
         turns(m)?;
-        let m = mag_cal(m);
+        Ok(match mag {
+            Some(c) => c.model.correct_all(m),
+            None => m.to_vec(),
+        })
+    };
+    if opts.method == Method::Thesis {
+        let m = mag_samples()?;
         let r = gyro_ekf_thesis(t_s, gyr, &m, &opts.ekf, progress)?;
         let model = SensorModel::try_new(r.s_g, r.bias_g)?;
         let mut me = meta(
@@ -442,15 +443,7 @@ pub fn calibrate_gyrometer(
             })
         }
         GyroVariant::Magnetometer => {
-            let m = rec
-                .mag
-                .as_deref()
-                .ok_or(CalibrationError::NeedSensor("magnetometer"))?;
-            if !finite_all(m) {
-                return Err(CalibrationError::NotFinite("magnetometer samples".into()));
-            }
-            turns(m)?;
-            let m = mag_cal(m);
+            let m = mag_samples()?;
             let dt = (t_s[n - 1] - t_s[0]) / (n - 1) as f64;
             // Windows of `window_s`, overlapping by half, every sample a checkpoint (the linear start uses
             // segments of a tenth of a window).

@@ -22,6 +22,19 @@ pub struct Sample {
     pub temp_c: Option<f64>,
 }
 
+impl Sample {
+    /// An accelerometer + gyrometer sample at `t_s` (s): specific force `acc` (m/s^2), rate `gyr` (rad/s).
+    pub fn inertial(t_s: f64, acc: Vector3<f64>, gyr: Vector3<f64>) -> Self {
+        Sample {
+            t_s,
+            acc: Some(acc),
+            gyr: Some(gyr),
+            mag: None,
+            temp_c: None,
+        }
+    }
+}
+
 /// What is wrong with a recording, said so a user knows what to do.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum RecordingError {

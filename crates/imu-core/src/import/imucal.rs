@@ -129,13 +129,7 @@ pub fn read_annotated(text: &str) -> Result<ImucalSession, ImportError> {
         super::push_sample(
             ANNOTATED,
             &mut recording,
-            Sample {
-                t_s: s as f64 / ANNOTATED_RATE_HZ,
-                acc: Some(acc),
-                gyr: Some(gyr),
-                mag: None,
-                temp_c: None,
-            },
+            Sample::inertial(s as f64 / ANNOTATED_RATE_HZ, acc, gyr),
         )?;
         match parts.last_mut() {
             Some((name, r)) if *name == label => r.end = i + 1,
@@ -178,17 +172,7 @@ pub fn read_ferraris(
                 });
             }
         }
-        super::push_sample(
-            FERRARIS,
-            &mut recording,
-            Sample {
-                t_s: t,
-                acc: Some(acc),
-                gyr: Some(gyr),
-                mag: None,
-                temp_c: None,
-            },
-        )?;
+        super::push_sample(FERRARIS, &mut recording, Sample::inertial(t, acc, gyr))?;
         sample_numbers.push(s as u64);
     }
     if recording.is_empty() {

@@ -56,17 +56,7 @@ pub fn read(text: &str) -> Result<PyShoeTrial, ImportError> {
         if !super::time_advances(FORMAT, line, &recording, t)? {
             continue; // a repeated timestamp: keep the first row
         }
-        super::push_sample(
-            FORMAT,
-            &mut recording,
-            Sample {
-                t_s: t,
-                acc: Some(acc),
-                gyr: Some(gyr),
-                mag: None,
-                temp_c: None,
-            },
-        )?;
+        super::push_sample(FORMAT, &mut recording, Sample::inertial(t, acc, gyr))?;
         vicon_m.push(vicon);
         zv.push(label >= 0.5);
     }

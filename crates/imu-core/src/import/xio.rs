@@ -111,17 +111,7 @@ pub fn read_ngimu(text: &str) -> Result<XioRecording, ImportError> {
             repeats += 1;
             continue; // a repeated timestamp: keep the first row
         }
-        super::push_sample(
-            NGIMU_FORMAT,
-            &mut recording,
-            Sample {
-                t_s: t,
-                acc: Some(acc),
-                gyr: Some(gyr),
-                mag: None,
-                temp_c: None,
-            },
-        )?;
+        super::push_sample(NGIMU_FORMAT, &mut recording, Sample::inertial(t, acc, gyr))?;
     }
     if recording.is_empty() {
         return Err(ImportError::NoSamples {
