@@ -4,7 +4,7 @@
 // playwright-core, and checks what a user does: the page opens, the simulated board streams, the plots are drawn
 // (canvas pixels read back), a magnetometer calibration runs to the end in the worker, is saved, is found in the
 // library after a reload, is exported as a file and imported again; a bad file is rejected; the Position screen
-// integrates a recording; a plot exports as PNG. Screenshots of each screen go to OUT (default
+// tracks a recording in the worker (ZUPT and the thesis pipeline); a plot exports as PNG. Screenshots of each screen go to OUT (default
 // ../test-output/screenshots). Prints one line per check and a closing "N passed, N failed"; exits 1 on failure.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -216,14 +216,28 @@ async function main() {
     });
 
     await check('the Position screen integrates a recording', async () => {
+      // A perfect simulated sensor (the thesis's distortions would need all three calibrations first), so
+      // the recording starts with the board at rest, as the thesis pipeline requires.
+      await page.selectOption('#sim-distortion', 'none');
       await page.selectOption('#sim-motion', 'stop-and-go');
       await page.waitForTimeout(500);
       await page.click('#record');
       await page.waitForTimeout(5000);
       await page.click('#record');
       await page.click('#tab-position');
+      // The track runs in the worker: the progress bar (with Cancel) shows while it runs.
+      await page.evaluate(() => {
+        window.__progressSeen = false;
+        new MutationObserver(() => {
+          if (document.querySelector('#position-progress') && document.querySelector('#position-cancel')) {
+            window.__progressSeen = true;
+          }
+        }).observe(document.body, { childList: true, subtree: true });
+      });
       await page.click('#position-compute');
-      await page.waitForSelector('#position-summary', { timeout: 10000 });
+      await page.waitForSelector('#position-summary', { timeout: 20000 });
+      await page.waitForSelector('#position-progress', { state: 'detached', timeout: 20000 });
+      assert(await page.evaluate(() => window.__progressSeen), 'no progress bar was shown while tracking');
       await page.waitForTimeout(300);
       for (const id of ['position-xyz', 'position-path']) {
         const n = await colouredPixels(page, id);
@@ -231,6 +245,27 @@ async function main() {
       }
       await shot('position');
       return (await page.locator('#position-summary').innerText()).replace(/\s+/g, ' ').slice(0, 120);
+    });
+
+    await check('the Position screen runs the thesis pipeline in the worker too', async () => {
+      const before = await page.locator('#position-summary-line').innerText();
+      await page.selectOption('#position-method', 'thesis');
+      await page.click('#position-compute');
+      await page.waitForFunction(
+        (b) => {
+          const l = document.querySelector('#position-summary-line');
+          if (document.querySelector('#position-progress')) return false;
+          return document.querySelector('.position [role=alert]') || (l && l.innerText !== b);
+        },
+        before,
+        { timeout: 20000 },
+      );
+      const alert = await page.locator('.position [role=alert]').count();
+      assert(alert === 0, 'the thesis track failed: ' + (alert ? await page.locator('.position [role=alert]').innerText() : ''));
+      const n = await colouredPixels(page, 'position-xyz');
+      assert(n > 100, `position-xyz has ${n} coloured pixels`);
+      await page.selectOption('#position-method', 'zupt');
+      return (await page.locator('#position-summary-line').innerText()).slice(0, 100);
     });
 
     await check('the Web Serial choice says what it can do', async () => {

@@ -1,5 +1,5 @@
 //! The four screens (Live, Calibrate, Library, Position) and the glue between the app and its sample
-//! sources. `dead_reckoning` and `calibrate_jobs` are plain numerics and job building (tested natively); the rest needs a browser.
+//! sources. `dead_reckoning`, `calibrate_jobs` and `position_jobs` are plain numerics and job building (tested natively); the rest needs a browser.
 
 pub mod dead_reckoning;
 
@@ -12,5 +12,6 @@ pub mod library;
 pub mod live;
 #[cfg(target_arch = "wasm32")]
 pub mod position;
+pub mod position_jobs;
 #[cfg(target_arch = "wasm32")]
 pub mod source_glue;

@@ -2,48 +2,32 @@
 //! selected), `imu_core::position::track` with the thesis pipeline (5.2, 5.4: gravity removal and double
 //! integration) or the zero-velocity-aided filter (ZUPT), or the plain double integration of
 //! `dead_reckoning` with the gravity-removed acceleration shown; x/y/z against time, the path in the
-//! horizontal plane, distance travelled, end-to-start gap and the drift budget.
+//! horizontal plane, distance travelled, end-to-start gap and the drift budget. The thesis pipeline and
+//! the filter run in the worker (`Track` job, `position_jobs`) with a progress bar and Cancel.
 
 use std::sync::Arc;
 
-use imu_core::position::{track, TrackMethod, TrackOptions};
 use leptos::html::Canvas;
 use leptos::prelude::*;
 use nalgebra::Vector3;
 
-use super::dead_reckoning::dead_reckon;
+use super::position_jobs::{plain_result, track_job, track_result, Algo, PositionResult};
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
-
-/// Which algorithm the screen runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Algo {
-    Zupt,
-    Thesis,
-    Plain,
-}
-
-/// What the plots show, whatever the algorithm.
-#[derive(Debug, Clone, PartialEq)]
-struct PositionResult {
-    t_s: Vec<f64>,
-    position_m: Vec<Vector3<f64>>,
-    velocity_mps: Vec<Vector3<f64>>,
-    /// Gravity-removed world acceleration (plain double integration only), m/s^2.
-    acc_world: Option<Vec<Vector3<f64>>>,
-    /// One-line summary (the core's `TrackSummary` with its drift budget, or the plain figures).
-    summary: String,
-    distance_m: f64,
-    end_to_start_m: f64,
-}
+use crate::worker::WorkerClient;
 
 fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
 }
 
-/// Length of a path, m.
-fn path_length(p: &[Vector3<f64>]) -> f64 {
-    p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+/// The screen's worker, spawned on first use and kept for the page's life.
+fn worker(store: StoredValue<Option<WorkerClient>, LocalStorage>) -> Result<WorkerClient, String> {
+    if let Some(c) = store.get_value() {
+        return Ok(c);
+    }
+    let c = WorkerClient::spawn().map_err(|e| e.to_string())?;
+    store.set_value(Some(c.clone()));
+    Ok(c)
 }
 
 #[component]
@@ -53,11 +37,16 @@ pub fn PositionScreen() -> impl IntoView {
     let (algo, set_algo) = signal(Algo::Zupt);
     let (hand_held, set_hand_held) = signal(true);
     let (result, set_result) = signal(None::<Result<Arc<PositionResult>, String>>);
+    let client = StoredValue::new_local(None::<WorkerClient>);
+    let progress = RwSignal::new(None::<(f64, String)>);
+    let running = RwSignal::new(false);
     let acc = NodeRef::<Canvas>::new();
     let vel = NodeRef::<Canvas>::new();
     let pos = NodeRef::<Canvas>::new();
     let path = NodeRef::<Canvas>::new();
 
+    // The thesis pipeline and the ZUPT filter run in the worker (a filter pass over 20k samples would
+    // freeze the page); the plain double integration is a single cheap loop and runs here.
     let compute = move |_| {
         let cal = if use_cal.get_untracked() {
             state.active.get_untracked()
@@ -65,49 +54,55 @@ pub fn PositionScreen() -> impl IntoView {
             None
         };
         let a = algo.get_untracked();
-        let hand = hand_held.get_untracked();
-        let r = state.recording.with_value(|rec| -> Result<PositionResult, String> {
-            if rec.is_empty() {
-                return Err("the recording is empty: record on the Live screen (try the stop-and-go motion), or import a file".into());
+        let Some(method) = a.track_method() else {
+            let r = state
+                .recording
+                .with_value(|rec| plain_result(rec, cal.as_ref()));
+            set_result.set(Some(r.map(Arc::new)));
+            return;
+        };
+        let job = state
+            .recording
+            .with_value(|rec| track_job(rec, cal, method, hand_held.get_untracked()));
+        let job = match job {
+            Ok(j) => j,
+            Err(e) => {
+                set_result.set(Some(Err(e)));
+                return;
             }
-            match a {
-                Algo::Plain => {
-                    let rec = match &cal {
-                        Some(c) => c.apply(rec),
-                        None => rec.clone(),
-                    };
-                    let d = dead_reckon(&rec, 1.0).map_err(|e| e.to_string())?;
-                    let distance_m = path_length(&d.position_m);
-                    let end_to_start_m = d.position_m.last().map(|p| p.norm()).unwrap_or(0.0);
-                    Ok(PositionResult {
-                        summary: format!(
-                            "plain double integration: distance travelled {distance_m:.3} m, end point {end_to_start_m:.3} m from the start"
-                        ),
-                        t_s: d.t_s,
-                        position_m: d.position_m,
-                        velocity_mps: d.velocity_mps,
-                        acc_world: Some(d.acc_world),
-                        distance_m,
-                        end_to_start_m,
-                    })
-                }
-                Algo::Zupt | Algo::Thesis => {
-                    let mut opts = if hand { TrackOptions::hand_held() } else { TrackOptions::default() };
-                    opts.method = if a == Algo::Zupt { TrackMethod::Zupt } else { TrackMethod::Thesis };
-                    let t = track(rec, cal.as_ref(), &opts, &mut imu_core::Silent).map_err(|e| e.to_string())?;
-                    Ok(PositionResult {
-                        summary: t.summary.to_string(),
-                        distance_m: t.summary.distance_m,
-                        end_to_start_m: t.summary.end_to_start_m,
-                        t_s: t.t_s,
-                        position_m: t.position_m,
-                        velocity_mps: t.velocity_mps,
-                        acc_world: None,
-                    })
-                }
+        };
+        let c = match worker(client) {
+            Ok(c) => c,
+            Err(e) => {
+                set_result.set(Some(Err(e)));
+                return;
             }
+        };
+        running.set(true);
+        let label = match a {
+            Algo::Thesis => "thesis pipeline",
+            _ => "ZUPT filter",
+        };
+        progress.set(Some((0.0, format!("{label}: starting"))));
+        leptos::task::spawn_local(async move {
+            let r = c
+                .run(job, move |f, stage| {
+                    progress.set(Some((f, format!("{label}: {stage}"))))
+                })
+                .await
+                .map_err(|e| e.to_string())
+                .and_then(track_result);
+            set_result.set(Some(r.map(Arc::new)));
+            progress.set(None);
+            running.set(false);
         });
-        set_result.set(Some(r.map(Arc::new)));
+    };
+    let cancel = move |_| {
+        if let Some(c) = client.get_value() {
+            if let Err(e) = c.cancel() {
+                set_result.set(Some(Err(e.to_string())));
+            }
+        }
     };
 
     Effect::new(move |_| {
@@ -189,11 +184,7 @@ pub fn PositionScreen() -> impl IntoView {
             <div class="toolbar">
                 <span>{move || { state.recording_len.track(); state.recording_version.track(); format!("recording: {} samples", state.recording.with_value(|r| r.len())) }}</span>
                 <label>"method "
-                    <select id="position-method" on:change=move |ev| set_algo.set(match event_target_value(&ev).as_str() {
-                        "thesis" => Algo::Thesis,
-                        "plain" => Algo::Plain,
-                        _ => Algo::Zupt,
-                    })>
+                    <select id="position-method" on:change=move |ev| set_algo.set(Algo::parse(&event_target_value(&ev)))>
                         <option value="zupt" selected=true>"ZUPT filter (improved)"</option>
                         <option value="thesis">"thesis pipeline"</option>
                         <option value="plain">"plain double integration"</option>
@@ -207,7 +198,14 @@ pub fn PositionScreen() -> impl IntoView {
                     <input type="checkbox" prop:checked=use_cal on:change=move |ev| set_use_cal.set(event_target_checked(&ev)) />
                     " apply the active calibration"
                 </label>
-                <button id="position-compute" on:click=compute>"Compute"</button>
+                <button id="position-compute" disabled=move || running.get() on:click=compute>"Compute"</button>
+                {move || progress.get().map(|(f, stage)| view! {
+                    <span class="progress">
+                        <progress id="position-progress" max="1" value=f></progress>
+                        <span class="stage">{format!("{:.0}% {stage}", f * 100.0)}</span>
+                        <button id="position-cancel" on:click=cancel>"Cancel"</button>
+                    </span>
+                })}
             </div>
             {summary}
             <div class="plots">

@@ -1,0 +1,259 @@
+//! What the Position screen computes: the worker's `Track` job for the thesis pipeline (5.2, 5.4) or the
+//! ZUPT filter and how its result is read back, and the plain double integration (`dead_reckoning`), which
+//! is cheap enough for the page itself. Plain data, tested natively.
+
+use imu_core::calibration::CalibrationSet;
+use imu_core::position::{TrackMethod, TrackOptions};
+use imu_core::Recording;
+use nalgebra::Vector3;
+
+use super::dead_reckoning::dead_reckon;
+use crate::worker::{Job, JobResult, RecordingData};
+
+/// Which algorithm the screen runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Algo {
+    /// Zero-velocity-aided error-state filter (improved), in the worker.
+    Zupt,
+    /// The thesis pipeline: gravity removal and double integration (5.2, 5.4), in the worker.
+    Thesis,
+    /// Plain double integration with the gravity-removed acceleration shown, on the page.
+    Plain,
+}
+
+impl Algo {
+    /// The core's method for the worker's `Track` job; `None` for the plain integration.
+    pub fn track_method(self) -> Option<TrackMethod> {
+        match self {
+            Algo::Zupt => Some(TrackMethod::Zupt),
+            Algo::Thesis => Some(TrackMethod::Thesis),
+            Algo::Plain => None,
+        }
+    }
+
+    /// Stable name (the method select's values).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Algo::Zupt => "zupt",
+            Algo::Thesis => "thesis",
+            Algo::Plain => "plain",
+        }
+    }
+
+    /// The algorithm named by `as_str` (ZUPT for anything else).
+    pub fn parse(s: &str) -> Algo {
+        match s {
+            "thesis" => Algo::Thesis,
+            "plain" => Algo::Plain,
+            _ => Algo::Zupt,
+        }
+    }
+}
+
+/// What the plots show, whatever the algorithm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PositionResult {
+    /// s.
+    pub t_s: Vec<f64>,
+    /// World frame (z up), m.
+    pub position_m: Vec<Vector3<f64>>,
+    /// World frame, m/s.
+    pub velocity_mps: Vec<Vector3<f64>>,
+    /// Gravity-removed world acceleration (plain double integration only), m/s^2.
+    pub acc_world: Option<Vec<Vector3<f64>>>,
+    /// One-line summary (the core's `TrackSummary` with its drift budget, or the plain figures).
+    pub summary: String,
+    /// Path length, m.
+    pub distance_m: f64,
+    /// Distance of the last position from the first, m.
+    pub end_to_start_m: f64,
+}
+
+/// Length of a path, m.
+pub fn path_length(p: &[Vector3<f64>]) -> f64 {
+    p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+const EMPTY: &str =
+    "the recording is empty: record on the Live screen (try the stop-and-go motion), or import a file";
+
+/// The worker job tracking `rec` with `method`; the calibration (if any) is applied by the worker first.
+/// `hand_held`: the board is pushed by hand on a table (else it is foot-mounted).
+pub fn track_job(
+    rec: &Recording,
+    calibration: Option<CalibrationSet>,
+    method: TrackMethod,
+    hand_held: bool,
+) -> Result<Job, String> {
+    if rec.is_empty() {
+        return Err(EMPTY.into());
+    }
+    let mut options = if hand_held {
+        TrackOptions::hand_held()
+    } else {
+        TrackOptions::default()
+    };
+    options.method = method;
+    Ok(Job::Track {
+        recording: RecordingData::from(rec),
+        calibration,
+        options,
+    })
+}
+
+/// The worker's answer to a `Track` job as the screen shows it.
+pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
+    match result {
+        JobResult::Track {
+            t_s,
+            position_m,
+            velocity_mps,
+            distance_m,
+            end_to_start_m,
+            summary,
+            ..
+        } => {
+            if position_m.len() != t_s.len() || velocity_mps.len() != t_s.len() {
+                return Err(format!(
+                    "the worker sent a track with {} times, {} positions and {} velocities; run it again",
+                    t_s.len(),
+                    position_m.len(),
+                    velocity_mps.len()
+                ));
+            }
+            let vecs = |v: Vec<[f64; 3]>| v.into_iter().map(Vector3::from).collect();
+            Ok(PositionResult {
+                t_s,
+                position_m: vecs(position_m),
+                velocity_mps: vecs(velocity_mps),
+                acc_world: None,
+                summary,
+                distance_m,
+                end_to_start_m,
+            })
+        }
+        other => Err(format!(
+            "the worker answered a track request with something else ({}); reload the page",
+            serde_json::to_value(&other)
+                .ok()
+                .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(str::to_owned))
+                .unwrap_or_else(|| "unknown".into())
+        )),
+    }
+}
+
+/// The plain double integration of `rec` (calibrated by `cal` first), computed on the page.
+pub fn plain_result(
+    rec: &Recording,
+    cal: Option<&CalibrationSet>,
+) -> Result<PositionResult, String> {
+    if rec.is_empty() {
+        return Err(EMPTY.into());
+    }
+    let rec = match cal {
+        Some(c) => c.apply(rec),
+        None => rec.clone(),
+    };
+    let d = dead_reckon(&rec, 1.0).map_err(|e| e.to_string())?;
+    let distance_m = path_length(&d.position_m);
+    let end_to_start_m = d.position_m.last().map(|p| p.norm()).unwrap_or(0.0);
+    Ok(PositionResult {
+        summary: format!(
+            "plain double integration: distance travelled {distance_m:.3} m, end point {end_to_start_m:.3} m from the start"
+        ),
+        t_s: d.t_s,
+        position_m: d.position_m,
+        velocity_mps: d.velocity_mps,
+        acc_world: Some(d.acc_world),
+        distance_m,
+        end_to_start_m,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::worker::run_job;
+    use imu_core::simulation::{simulate, Scenario, SimConfig};
+
+    /// Still, one 0.5 m push along a table, still again (noise-free simulation, 200 Hz).
+    fn push() -> Recording {
+        simulate(&SimConfig {
+            scenario: Scenario::StopAndGo {
+                distance_m: 0.5,
+                legs: 1,
+            },
+            ..SimConfig::default()
+        })
+        .unwrap()
+        .recording
+    }
+
+    #[test]
+    fn a_track_job_round_trips_through_the_worker_code() {
+        let rec = push();
+        for algo in [Algo::Zupt, Algo::Thesis] {
+            let job = track_job(&rec, None, algo.track_method().unwrap(), true).unwrap();
+            let Job::Track { options, .. } = &job else {
+                panic!("{job:?}")
+            };
+            assert_eq!(options.method, algo.track_method().unwrap());
+            // The job crosses postMessage as JSON text: it must survive the trip unchanged.
+            let text = serde_json::to_string(&job).unwrap();
+            assert_eq!(serde_json::from_str::<Job>(&text).unwrap(), job);
+            let mut reports = 0;
+            let mut progress = |_: f64, _: &str| {
+                reports += 1;
+                true
+            };
+            let r = track_result(run_job(job, &mut progress).unwrap()).unwrap();
+            assert!(reports > 0, "{algo:?}: no progress reported");
+            assert_eq!(r.t_s.len(), rec.len());
+            let end = r.position_m.last().unwrap();
+            // The push is 0.5 m; both methods follow a noise-free push within 5 mm.
+            assert!((end.norm() - 0.5).abs() < 0.005, "{algo:?}: {end}");
+            assert!((r.end_to_start_m - end.norm()).abs() < 1e-9);
+            assert!(
+                (r.distance_m - 0.5).abs() < 0.02,
+                "{algo:?}: {}",
+                r.distance_m
+            );
+            assert!(r.acc_world.is_none() && !r.summary.is_empty());
+        }
+    }
+
+    #[test]
+    fn empty_recordings_and_wrong_answers_are_sentences() {
+        let e = track_job(&Recording::default(), None, TrackMethod::Zupt, true).unwrap_err();
+        assert!(e.contains("recording is empty"), "{e}");
+        assert!(plain_result(&Recording::default(), None).is_err());
+        let e = track_result(JobResult::Pong { echo: "x".into() }).unwrap_err();
+        assert!(e.contains("pong"), "{e}");
+        let e = track_result(JobResult::Track {
+            t_s: vec![0.0, 1.0],
+            position_m: vec![[0.0; 3]],
+            velocity_mps: vec![[0.0; 3]; 2],
+            stance: vec![true; 2],
+            distance_m: 0.0,
+            end_to_start_m: 0.0,
+            summary: String::new(),
+        })
+        .unwrap_err();
+        assert!(e.contains("1 positions"), "{e}");
+    }
+
+    #[test]
+    fn plain_integration_follows_the_push_roughly_and_shows_the_acceleration() {
+        let rec = push();
+        let r = plain_result(&rec, None).unwrap();
+        assert_eq!(r.t_s.len(), r.position_m.len());
+        assert_eq!(r.acc_world.as_ref().map(Vec::len), Some(r.t_s.len()));
+        // Noise-free: plain integration also ends near 0.5 m (it only drifts with noise and bias).
+        let end = r.position_m.last().unwrap();
+        assert!((end.norm() - 0.5).abs() < 0.05, "{end}");
+        assert_eq!(Algo::parse("plain"), Algo::Plain);
+        assert_eq!(Algo::parse(Algo::Thesis.as_str()), Algo::Thesis);
+        assert_eq!(Algo::parse("anything"), Algo::Zupt);
+        assert_eq!(Algo::Plain.track_method(), None);
+    }
+}
