@@ -14,6 +14,7 @@ use nalgebra::Vector3;
 use super::position_jobs::{plain_result, track_job, track_result, Algo, PositionResult};
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
+use crate::worker::client::measured;
 use crate::worker::WorkerClient;
 
 fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
@@ -61,9 +62,11 @@ pub fn PositionScreen() -> impl IntoView {
             set_result.set(Some(r.map(Arc::new)));
             return;
         };
-        let job = state
-            .recording
-            .with_value(|rec| track_job(rec, cal, method, hand_held.get_untracked()));
+        let job = measured("imu-lab:job-build", || {
+            state
+                .recording
+                .with_value(|rec| track_job(rec, cal, method, hand_held.get_untracked()))
+        });
         let job = match job {
             Ok(j) => j,
             Err(e) => {

@@ -35,6 +35,21 @@ pub enum WorkerError {
 
 type ProgressFn = Box<dyn FnMut(f64, &str)>;
 
+/// Runs `f` and records its span as the performance measure `name` (visible in the browser's performance
+/// panel; `e2e/post-bench.mjs` reads them). A few microseconds; nothing where there is no `window`.
+pub fn measured<T>(name: &str, f: impl FnOnce() -> T) -> T {
+    let perf = web_sys::window().and_then(|w| w.performance());
+    let start = format!("{name}:start");
+    if let Some(p) = &perf {
+        let _ = p.mark(&start);
+    }
+    let out = f();
+    if let Some(p) = &perf {
+        let _ = p.measure_with_str(name, &start);
+    }
+    out
+}
+
 struct Pending {
     on_progress: Option<ProgressFn>,
     done: oneshot::Sender<Result<JobResult, WorkerError>>,
@@ -130,22 +145,25 @@ impl WorkerClient {
             self.start_worker()?;
         }
         let (tx, rx) = oneshot::channel();
-        let text = {
-            let mut inner = self.inner.borrow_mut();
-            let id = inner.next_id;
-            inner.next_id += 1;
-            let text = serde_json::to_string(&Request { id, job })
-                .map_err(|e| WorkerError::Protocol(e.to_string()))?;
-            inner.pending.insert(
-                id,
-                Pending {
-                    on_progress: Some(Box::new(on_progress)),
-                    done: tx,
-                },
-            );
-            text
-        };
-        self.send(text);
+        measured("imu-lab:job-post", || {
+            let text = {
+                let mut inner = self.inner.borrow_mut();
+                let id = inner.next_id;
+                inner.next_id += 1;
+                let text = serde_json::to_string(&Request { id, job })
+                    .map_err(|e| WorkerError::Protocol(e.to_string()))?;
+                inner.pending.insert(
+                    id,
+                    Pending {
+                        on_progress: Some(Box::new(on_progress)),
+                        done: tx,
+                    },
+                );
+                text
+            };
+            self.send(text);
+            Ok::<(), WorkerError>(())
+        })?;
         rx.await.unwrap_or(Err(WorkerError::Cancelled))
     }
 
@@ -227,7 +245,7 @@ fn on_message(weak: &Weak<RefCell<Inner>>, ev: web_sys::MessageEvent) {
         );
         return;
     };
-    let response: Response = match serde_json::from_str(&text) {
+    let response: Response = match measured("imu-lab:job-read", || serde_json::from_str(&text)) {
         Ok(r) => r,
         Err(e) => {
             let id = serde_json::from_str::<serde_json::Value>(&text)
