@@ -59,12 +59,41 @@ struct Inner {
     url: String,
     worker: Option<web_sys::Worker>,
     ready: bool,
-    queue: Vec<String>,
+    queue: Vec<Outgoing>,
     next_id: u64,
     pending: BTreeMap<u64, Pending>,
     spawned: u32,
     _on_message: Option<Closure<dyn FnMut(web_sys::MessageEvent)>>,
     _on_error: Option<Closure<dyn FnMut(web_sys::ErrorEvent)>>,
+}
+
+/// A request on its way to the worker.
+enum Outgoing {
+    /// The request as JSON text.
+    Text(String),
+    /// The request as JSON text without its recording, and the recording packed (`super::packed`).
+    Packed { text: String, columns: Vec<f64> },
+}
+
+impl Outgoing {
+    fn post(self, w: &web_sys::Worker) {
+        // A failure to post means the worker is gone, which its onerror reports.
+        match self {
+            Outgoing::Text(text) => {
+                let _ = w.post_message(&JsValue::from_str(&text));
+            }
+            Outgoing::Packed { text, columns } => {
+                let array = js_sys::Float64Array::new_with_length(columns.len() as u32);
+                array.copy_from(&columns);
+                let message = js_sys::Object::new();
+                let _ = js_sys::Reflect::set(&message, &"json".into(), &JsValue::from_str(&text));
+                let _ = js_sys::Reflect::set(&message, &"columns".into(), &array);
+                // Transferred, not cloned: the page's copy is detached, the worker gets the memory as is.
+                let transfer = js_sys::Array::of1(&array.buffer());
+                let _ = w.post_message_with_transfer(&message, &transfer);
+            }
+        }
+    }
 }
 
 /// A handle to the calculation worker. Cheap to clone (shared).
@@ -146,7 +175,10 @@ impl WorkerClient {
         }
         let (tx, rx) = oneshot::channel();
         measured("imu-lab:job-post", || {
-            let text = {
+            let mut job = job;
+            // A big recording goes beside the JSON as a transferred Float64Array (`super::packed`).
+            let columns = job.take_packed();
+            let message = {
                 let mut inner = self.inner.borrow_mut();
                 let id = inner.next_id;
                 inner.next_id += 1;
@@ -159,22 +191,22 @@ impl WorkerClient {
                         done: tx,
                     },
                 );
-                text
+                match columns {
+                    Some(columns) => Outgoing::Packed { text, columns },
+                    None => Outgoing::Text(text),
+                }
             };
-            self.send(text);
+            self.send(message);
             Ok::<(), WorkerError>(())
         })?;
         rx.await.unwrap_or(Err(WorkerError::Cancelled))
     }
 
-    fn send(&self, text: String) {
+    fn send(&self, message: Outgoing) {
         let mut inner = self.inner.borrow_mut();
         match (&inner.worker, inner.ready) {
-            (Some(w), true) => {
-                // A string always clones; a failure here would mean the worker is gone, which onerror reports.
-                let _ = w.post_message(&JsValue::from_str(&text));
-            }
-            _ => inner.queue.push(text),
+            (Some(w), true) => message.post(w),
+            _ => inner.queue.push(message),
         }
     }
 
@@ -269,8 +301,8 @@ fn on_message(weak: &Weak<RefCell<Inner>>, ev: web_sys::MessageEvent) {
                 (i.worker.clone(), std::mem::take(&mut i.queue))
             };
             if let Some(w) = worker {
-                for text in queue {
-                    let _ = w.post_message(&JsValue::from_str(&text));
+                for message in queue {
+                    message.post(&w);
                 }
             }
         }

@@ -176,7 +176,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::worker::recording_data::RecordingData;
     use imu_core::calibration::Method;

@@ -1,8 +1,10 @@
 //! The worker's event loop glue (wasm only): listens on `self.onmessage`, hands each request to
-//! [`handle_request`], posts every [`Response`] back as JSON text, and announces `Ready` once listening.
+//! [`handle_request`] (JSON text) or [`handle_packed_request`] (`{ json, columns }`, a big recording packed
+//! in a transferred `Float64Array`), posts every [`Response`] back as JSON text, and announces `Ready` once
+//! listening.
 
 use super::protocol::Response;
-use super::server::handle_request;
+use super::server::{handle_packed_request, handle_request};
 use wasm_bindgen::prelude::*;
 use wasm_bindgen::JsCast;
 
@@ -27,8 +29,23 @@ pub fn serve() {
     let reply_scope = scope.clone();
     let on_message =
         Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |ev: web_sys::MessageEvent| {
-            let text = ev.data().as_string().unwrap_or_default();
-            handle_request(&text, &mut |r| post(&reply_scope, &r));
+            let data = ev.data();
+            let mut reply = |r| post(&reply_scope, &r);
+            if let Some(text) = data.as_string() {
+                handle_request(&text, &mut reply);
+                return;
+            }
+            // `{ json, columns }`: the request and its recording packed in a Float64Array.
+            let field = |k: &str| js_sys::Reflect::get(&data, &JsValue::from_str(k)).ok();
+            let text = field("json").and_then(|v| v.as_string());
+            let columns = field("columns").and_then(|v| v.dyn_into::<js_sys::Float64Array>().ok());
+            match (text, columns) {
+                (Some(text), Some(columns)) => {
+                    handle_packed_request(&text, &columns.to_vec(), &mut reply)
+                }
+                // Not a request: answered as unreadable (a sentence saying to reload).
+                _ => handle_request("", &mut reply),
+            }
         });
     scope.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
     // The handler lives as long as the worker.

@@ -3,7 +3,9 @@
 //! # API (used by the Calibrate and Position screens)
 //! - [`protocol`]: [`Request`] `{ id, job: Job }`, [`Job`] (`Ping`, `CalibrateMag`, `CalibrateGyro`, `CalibrateAccel`, `CalibrateAll`, `Track`), [`Response`]
 //!   (`Ready`, `Progress { id, fraction, stage }`, `Done { id, result: JobResult }` (`Pong`, `Mag`, `Gyro`, `Accel`, `All`, `Track`), `Failed { id, message }`),
-//!   all JSON text over `postMessage`. Recordings travel as [`RecordingData`] (`RecordingData::from(&rec)`).
+//!   all JSON text over `postMessage`. Recordings travel as [`RecordingData`] (`RecordingData::from(&rec)`);
+//!   from [`packed::PACK_MIN_SAMPLES`] samples on, the page sends the recording as a transferred `Float64Array`
+//!   beside the JSON (`{ json, columns }`, [`packed`]) instead of inside it.
 //! - [`WorkerClient`] (wasm): `WorkerClient::spawn()?` (loads [`client::WORKER_URL`] = `./worker_loader.js`,
 //!   which Trunk emits next to `index.html`), then
 //!   `client.run(job, |fraction, stage| ..).await -> Result<JobResult, WorkerError>`; `client.cancel()` terminates
@@ -20,6 +22,7 @@ pub mod client;
 pub mod dispatch;
 #[cfg(target_arch = "wasm32")]
 pub mod host;
+pub mod packed;
 pub mod protocol;
 pub mod recording_data;
 pub mod server;

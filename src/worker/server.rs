@@ -63,8 +63,29 @@ impl Progress for ThrottledProgress<'_> {
 
 /// Handles one request (JSON text) and posts its responses: progress, then `Done` or `Failed`.
 pub fn handle_request(text: &str, post: &mut dyn FnMut(Response)) {
-    let request: Request = match serde_json::from_str(text) {
-        Ok(r) => r,
+    if let Some(request) = parse_request(text, post) {
+        run_request(request, post);
+    }
+}
+
+/// Handles a request whose recording came packed beside its JSON text (`super::packed`; the page sends
+/// big recordings so, as a transferred `Float64Array`).
+pub fn handle_packed_request(text: &str, columns: &[f64], post: &mut dyn FnMut(Response)) {
+    let Some(mut request) = parse_request(text, post) else {
+        return;
+    };
+    match request.job.put_packed(columns) {
+        Ok(()) => run_request(request, post),
+        Err(e) => post(Response::Failed {
+            id: request.id,
+            message: e.to_string(),
+        }),
+    }
+}
+
+fn parse_request(text: &str, post: &mut dyn FnMut(Response)) -> Option<Request> {
+    match serde_json::from_str(text) {
+        Ok(r) => Some(r),
         Err(e) => {
             let id = serde_json::from_str::<serde_json::Value>(text)
                 .ok()
@@ -77,9 +98,12 @@ pub fn handle_request(text: &str, post: &mut dyn FnMut(Response)) {
                      same version"
                 ),
             });
-            return;
+            None
         }
-    };
+    }
+}
+
+fn run_request(request: Request, post: &mut dyn FnMut(Response)) {
     let id = request.id;
     let result = {
         let mut progress = ThrottledProgress::new(id, post);
@@ -127,6 +151,41 @@ mod tests {
                 id: 7,
                 result: JobResult::Pong { echo: "hi".into() }
             })
+        );
+    }
+
+    #[test]
+    fn a_packed_recording_gives_the_same_result_as_the_json_one() {
+        let (recording, _) = crate::worker::dispatch::tests::tumble();
+        let job = Job::CalibrateMag {
+            recording,
+            method: imu_core::calibration::Method::Improved,
+            field_ut: 52.0854,
+            max_passes: 50,
+        };
+        let mut whole = Vec::new();
+        let text = serde_json::to_string(&Request {
+            id: 3,
+            job: job.clone(),
+        })
+        .unwrap();
+        handle_request(&text, &mut |r| whole.push(r));
+        let mut light = job;
+        let columns = light.take_packed().expect("2000 samples are sent packed");
+        let text = serde_json::to_string(&Request { id: 3, job: light }).unwrap();
+        let mut packed = Vec::new();
+        handle_packed_request(&text, &columns, &mut |r| packed.push(r));
+        assert!(
+            matches!(whole.last(), Some(Response::Done { id: 3, .. })),
+            "{:?}",
+            whole.last()
+        );
+        assert_eq!(whole.last(), packed.last());
+        // A broken layout fails the job with a sentence, not the worker.
+        let mut out = Vec::new();
+        handle_packed_request(&text, &columns[..10], &mut |r| out.push(r));
+        assert!(
+            matches!(&out[..], [Response::Failed { id: 3, message }] if message.contains("reload the page"))
         );
     }
 
