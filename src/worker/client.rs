@@ -83,13 +83,7 @@ impl Outgoing {
                 let _ = w.post_message(&JsValue::from_str(&text));
             }
             Outgoing::Packed { text, columns } => {
-                let array = js_sys::Float64Array::new_with_length(columns.len() as u32);
-                array.copy_from(&columns);
-                let message = js_sys::Object::new();
-                let _ = js_sys::Reflect::set(&message, &"json".into(), &JsValue::from_str(&text));
-                let _ = js_sys::Reflect::set(&message, &"columns".into(), &array);
-                // Transferred, not cloned: the page's copy is detached, the worker gets the memory as is.
-                let transfer = js_sys::Array::of1(&array.buffer());
+                let (message, transfer) = super::packed::to_message(&text, &columns);
                 let _ = w.post_message_with_transfer(&message, &transfer);
             }
         }
@@ -270,20 +264,33 @@ fn fail_all(weak: &Weak<RefCell<Inner>>, err: WorkerError) {
 
 fn on_message(weak: &Weak<RefCell<Inner>>, ev: web_sys::MessageEvent) {
     let Some(inner) = weak.upgrade() else { return };
-    let Some(text) = ev.data().as_string() else {
+    let data = ev.data();
+    // JSON text, or `{ json, columns }` for a big track (`super::packed`).
+    let Some((text, columns)) = data
+        .as_string()
+        .map(|t| (t, None))
+        .or_else(|| super::packed::from_message(&data).map(|(t, c)| (t, Some(c))))
+    else {
         fail_all(
             weak,
-            WorkerError::Protocol("a message that is not text".into()),
+            WorkerError::Protocol("a message that is neither text nor a packed result".into()),
         );
         return;
     };
-    let response: Response = match measured("imu-lab:job-read", || serde_json::from_str(&text)) {
+    let parsed = measured("imu-lab:job-read", || {
+        let mut r: Response = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+        if let (Response::Done { result, .. }, Some(c)) = (&mut r, &columns) {
+            result.put_packed(c).map_err(|e| e.to_string())?;
+        }
+        Ok::<Response, String>(r)
+    });
+    let response: Response = match parsed {
         Ok(r) => r,
         Err(e) => {
             let id = serde_json::from_str::<serde_json::Value>(&text)
                 .ok()
                 .and_then(|v| v.get("id").and_then(serde_json::Value::as_u64));
-            let err = WorkerError::Protocol(e.to_string());
+            let err = WorkerError::Protocol(e);
             match id.and_then(|id| inner.borrow_mut().pending.remove(&id)) {
                 Some(p) => {
                     let _ = p.done.send(Err(err));

@@ -1,10 +1,15 @@
 //! A recording as one flat `f64` array, so a big job's columns cross `postMessage` as a transferred
 //! `Float64Array` (a memory copy) instead of inside its JSON text (every number formatted and parsed).
 //!
-//! Layout: `[PACK_VERSION, n, flags, t_s (n), acc (3n)?, gyr (3n)?, mag (3n)?, temp_c (n)?]`, vectors as
-//! x, y, z per sample; `flags` has bit 0 acc, 1 gyr, 2 mag, 3 temp_c. Units as in [`RecordingData`].
+//! Recording layout: `[PACK_VERSION, n, flags, t_s (n), acc (3n)?, gyr (3n)?, mag (3n)?, temp_c (n)?]`,
+//! vectors as x, y, z per sample; `flags` has bit 0 acc, 1 gyr, 2 mag, 3 temp_c. Units as in
+//! [`RecordingData`]. A track result (worker to page) packs the same way:
+//! `[PACK_VERSION, n, t_s (n), position_m (3n), velocity_mps (3n), stance (n, 0 or 1)]`.
+//!
+//! On the wire the message is `{ json, columns }`: the JSON text with the packed arrays left empty, and
+//! the `Float64Array`, transferred ([`to_message`], [`from_message`]).
 
-use super::protocol::Job;
+use super::protocol::{Job, JobResult};
 use super::recording_data::RecordingData;
 use thiserror::Error;
 
@@ -137,6 +142,102 @@ impl Job {
     }
 }
 
+impl JobResult {
+    /// Takes a big track's arrays out, packed (see the module doc); other results stay whole.
+    pub fn take_packed(&mut self) -> Option<Vec<f64>> {
+        let JobResult::Track {
+            t_s,
+            position_m,
+            velocity_mps,
+            stance,
+            ..
+        } = self
+        else {
+            return None;
+        };
+        let n = t_s.len();
+        if n < PACK_MIN_SAMPLES
+            || position_m.len() != n
+            || velocity_mps.len() != n
+            || stance.len() != n
+        {
+            return None;
+        }
+        let mut out = Vec::with_capacity(2 + 8 * n);
+        out.extend_from_slice(&[PACK_VERSION, n as f64]);
+        out.append(t_s);
+        out.extend(position_m.iter().flatten());
+        out.extend(velocity_mps.iter().flatten());
+        out.extend(stance.iter().map(|&s| f64::from(u8::from(s))));
+        position_m.clear();
+        velocity_mps.clear();
+        stance.clear();
+        Some(out)
+    }
+
+    /// Puts a packed track back into the result.
+    pub fn put_packed(&mut self, data: &[f64]) -> Result<(), PackError> {
+        let JobResult::Track {
+            t_s,
+            position_m,
+            velocity_mps,
+            stance,
+            ..
+        } = self
+        else {
+            return Err(PackError::Layout(
+                "arrays came with a result that has none".into(),
+            ));
+        };
+        if data.len() < 2 || data[0] != PACK_VERSION || !(data[1] >= 0.0 && data[1].fract() == 0.0)
+        {
+            return Err(PackError::Layout(
+                "the track does not start with the version and a length".into(),
+            ));
+        }
+        let n = data[1] as usize;
+        if data.len() != 2 + 8 * n {
+            return Err(PackError::Layout(format!(
+                "{} values where a track of {n} samples needs {}",
+                data.len(),
+                2 + 8 * n
+            )));
+        }
+        let v3 = |c: &[f64]| c.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        *t_s = data[2..2 + n].to_vec();
+        *position_m = v3(&data[2 + n..2 + 4 * n]);
+        *velocity_mps = v3(&data[2 + 4 * n..2 + 7 * n]);
+        *stance = data[2 + 7 * n..].iter().map(|&s| s != 0.0).collect();
+        Ok(())
+    }
+}
+
+/// The `{ json, columns }` message for `postMessage`, and the transfer list (the array's buffer).
+#[cfg(target_arch = "wasm32")]
+pub fn to_message(text: &str, columns: &[f64]) -> (wasm_bindgen::JsValue, js_sys::Array) {
+    use wasm_bindgen::JsValue;
+    let array = js_sys::Float64Array::new_with_length(columns.len() as u32);
+    array.copy_from(columns);
+    let message = js_sys::Object::new();
+    let _ = js_sys::Reflect::set(&message, &"json".into(), &JsValue::from_str(text));
+    let _ = js_sys::Reflect::set(&message, &"columns".into(), &array);
+    // Transferred, not cloned: the sender's copy is detached, the receiver gets the memory as is.
+    (message.into(), js_sys::Array::of1(&array.buffer()))
+}
+
+/// The JSON text and the packed arrays of a `{ json, columns }` message; `None` for anything else.
+#[cfg(target_arch = "wasm32")]
+pub fn from_message(data: &wasm_bindgen::JsValue) -> Option<(String, Vec<f64>)> {
+    use wasm_bindgen::JsCast;
+    let field = |k: &str| js_sys::Reflect::get(data, &wasm_bindgen::JsValue::from_str(k)).ok();
+    let text = field("json")?.as_string()?;
+    let columns = field("columns")?
+        .dyn_into::<js_sys::Float64Array>()
+        .ok()?
+        .to_vec();
+    Some((text, columns))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -182,6 +283,39 @@ mod tests {
         let mut v = p;
         v[2] = 99.0;
         assert!(unpack(&v).is_err());
+    }
+
+    fn track(n: usize) -> JobResult {
+        JobResult::Track {
+            t_s: (0..n).map(|i| i as f64 * 1e-3).collect(),
+            position_m: (0..n).map(|i| [i as f64, 0.5, -1e-9]).collect(),
+            velocity_mps: (0..n).map(|i| [0.1, i as f64 * 1e-6, 0.0]).collect(),
+            stance: (0..n).map(|i| i % 3 == 0).collect(),
+            distance_m: 1.5,
+            end_to_start_m: 1.25,
+            summary: "zupt: 1.5 m".into(),
+        }
+    }
+
+    #[test]
+    fn a_big_track_result_packs_and_unpacks_exactly() {
+        let whole = track(PACK_MIN_SAMPLES + 7);
+        let mut light = whole.clone();
+        let packed = light.take_packed().unwrap();
+        assert_eq!(packed.len(), 2 + 8 * (PACK_MIN_SAMPLES + 7));
+        // The JSON part keeps the scalars and the summary, not the arrays.
+        let text = serde_json::to_string(&light).unwrap();
+        assert!(text.len() < 300 && text.contains("zupt: 1.5 m"), "{text}");
+        let mut back: JobResult = serde_json::from_str(&text).unwrap();
+        back.put_packed(&packed).unwrap();
+        assert_eq!(back, whole);
+        // Small tracks and other results stay whole; broken arrays are refused.
+        assert!(track(10).take_packed().is_none());
+        assert!(JobResult::Pong { echo: "x".into() }.take_packed().is_none());
+        assert!(back.put_packed(&packed[..packed.len() - 1]).is_err());
+        assert!(JobResult::Pong { echo: "x".into() }
+            .put_packed(&packed)
+            .is_err());
     }
 
     #[test]
