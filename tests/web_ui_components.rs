@@ -8,6 +8,7 @@ use imu_core::calibration::{
     CalibrationMeta, CalibrationSet, SensorCalibration, SensorKind, SensorModel,
 };
 use imu_core::{Recording, Sample};
+use imu_lab_web::plot::{LayerStyle, LiveLayer, LivePlot, MinMaxBuffer};
 use imu_lab_web::screens::calibrate::CalibrateScreen;
 use imu_lab_web::screens::library::{open_library, LibraryScreen};
 use imu_lab_web::screens::live::LiveScreen;
@@ -122,6 +123,125 @@ async fn live_record_stop_and_plots() {
     state.message("board: MPU-9250 found");
     sleep(30).await;
     assert!(text(&root, "#board-messages").contains("MPU-9250 found"));
+}
+
+/// A detached 640 x 200 canvas, like a Live plot's.
+fn canvas() -> web_sys::HtmlCanvasElement {
+    let doc = web_sys::window().unwrap().document().unwrap();
+    let c: web_sys::HtmlCanvasElement = doc.create_element("canvas").unwrap().dyn_into().unwrap();
+    c.set_width(640);
+    c.set_height(200);
+    c
+}
+
+/// (column, row) of every pixel of exactly `rgb`.
+fn pixels_of(c: &web_sys::HtmlCanvasElement, rgb: [u8; 3]) -> Vec<(usize, usize)> {
+    let ctx: web_sys::CanvasRenderingContext2d =
+        c.get_context("2d").unwrap().unwrap().dyn_into().unwrap();
+    let data = ctx
+        .get_image_data(0, 0, c.width() as i32, c.height() as i32)
+        .unwrap()
+        .data();
+    let w = c.width() as usize;
+    data.chunks(4)
+        .enumerate()
+        .filter(|(_, p)| p[..3] == rgb && p[3] == 255)
+        .map(|(i, _)| (i % w, i / w))
+        .collect()
+}
+
+#[wasm_bindgen_test]
+fn live_plot_draws_traces_over_a_cached_background() {
+    fn layer(b: &MinMaxBuffer<3>) -> LiveLayer<'_, 3> {
+        LiveLayer {
+            name: "",
+            style: LayerStyle::Solid,
+            buffer: b,
+        }
+    }
+    const RED: [u8; 3] = [214, 39, 40];
+    const BLUE: [u8; 3] = [31, 119, 180];
+    let c = canvas();
+    let mut plot = LivePlot::<3>::new("Accelerometer", "m/s^2", ["x", "y", "z"], 10.0);
+    let mut raw = MinMaxBuffer::<3>::new(10.0, 600);
+
+    // Empty: axes and "waiting for data", no trace colour.
+    plot.draw(&c, &[layer(&raw)]).unwrap();
+    assert!(inked(&c.clone().dyn_into().unwrap()) > 500);
+    assert!(pixels_of(&c, RED).is_empty());
+    // 5 s at 1 kHz drawn as 300 frames of 17 samples: x = 9.81, z = -2 m/s^2 constant.
+    let mut t = 0.0;
+    for _ in 0..300 {
+        for _ in 0..17 {
+            raw.push(t, [9.81, 0.5 * t.sin(), -2.0]);
+            t += 1e-3;
+        }
+        plot.draw(&c, &[layer(&raw)]).unwrap();
+    }
+    // The background was drawn for "waiting" and for the first data, not per frame.
+    assert_eq!(plot.background_redraws(), 2);
+    let area = plot.area().unwrap();
+    for (rgb, v) in [(RED, 9.81), (BLUE, -2.0)] {
+        let px = pixels_of(&c, rgb);
+        // Half the 10 s window is filled: about 290 columns, 2 px thick (plus the legend's sample line).
+        assert!(px.len() > 500, "{} pixels of {rgb:?}", px.len());
+        let trace: Vec<_> = px
+            .iter()
+            .filter(|p| p.0 as f64 > area.rect().0 + 200.0)
+            .collect();
+        let mean_row = trace.iter().map(|p| p.1 as f64).sum::<f64>() / trace.len() as f64;
+        let want = area.map(-1.0, v).1;
+        assert!(
+            (mean_row - want).abs() < 1.5,
+            "{rgb:?}: row {mean_row}, expected {want}"
+        );
+        // The newest samples are at the right edge (0 s), the oldest 5.1 s before.
+        let right = trace.iter().map(|p| p.0).max().unwrap() as f64;
+        let left = px
+            .iter()
+            .filter(|p| (p.1 as f64 - want).abs() < 3.0)
+            .map(|p| p.0)
+            .min()
+            .unwrap() as f64;
+        assert!(
+            (right - area.map(0.0, v).0).abs() <= 2.0,
+            "right end {right}"
+        );
+        assert!((left - area.map(-t, v).0).abs() <= 3.0, "left end {left}");
+    }
+    // A spike grows the y range at once (one new background), and the trace stays inside the plot.
+    raw.push(t, [40.0, 0.0, -2.0]);
+    plot.draw(&c, &[layer(&raw)]).unwrap();
+    assert_eq!(plot.background_redraws(), 3);
+    assert!(plot.area().unwrap().y.1 >= 40.0);
+    // Calibrated over raw: the faint raw colour shows beside the solid calibrated one.
+    let mut cal = MinMaxBuffer::<3>::new(10.0, 600);
+    for k in 0..2000 {
+        cal.push(k as f64 * 1e-3, [5.0, 0.0, 1.0]);
+    }
+    plot.draw(
+        &c,
+        &[
+            LiveLayer {
+                name: "raw",
+                style: LayerStyle::Faint,
+                buffer: &raw,
+            },
+            LiveLayer {
+                name: "calibrated",
+                style: LayerStyle::Solid,
+                buffer: &cal,
+            },
+        ],
+    )
+    .unwrap();
+    let pale_red = [
+        ((214u16 + 510) / 3) as u8,
+        ((39u16 + 510) / 3) as u8,
+        ((40u16 + 510) / 3) as u8,
+    ];
+    assert!(pixels_of(&c, pale_red).len() > 200);
+    assert!(pixels_of(&c, RED).len() > 200);
 }
 
 fn test_calibration(name: &str) -> CalibrationSet {

@@ -258,6 +258,11 @@ impl<const N: usize> LivePlot<N> {
         }
     }
 
+    /// The pixel mapping of the last drawn frame (`None` before the first draw).
+    pub fn area(&self) -> Option<PlotArea> {
+        self.background.as_ref().map(|b| b.area)
+    }
+
     /// Backgrounds drawn so far: one per change of size or y range, not one per frame.
     pub fn background_redraws(&self) -> u64 {
         self.redraws
