@@ -46,9 +46,15 @@ pub fn measured<T>(name: &str, f: impl FnOnce() -> T) -> T {
     let out = f();
     if let Some(p) = &perf {
         let _ = p.measure_with_str(name, &start);
+        // The timeline keeps entries until cleared: keep the measure only.
+        p.clear_marks_with_mark_name(&start);
     }
     out
 }
+
+/// Messages shorter than this (progress, small results) are decoded without a performance measure, so
+/// a long session does not pile up timeline entries, bytes of JSON.
+const MEASURED_MESSAGE_BYTES: usize = 4096;
 
 struct Pending {
     on_progress: Option<ProgressFn>,
@@ -277,13 +283,18 @@ fn on_message(weak: &Weak<RefCell<Inner>>, ev: web_sys::MessageEvent) {
         );
         return;
     };
-    let parsed = measured("imu-lab:job-read", || {
+    let decode = || {
         let mut r: Response = serde_json::from_str(&text).map_err(|e| e.to_string())?;
         if let (Response::Done { result, .. }, Some(c)) = (&mut r, &columns) {
             result.put_packed(c).map_err(|e| e.to_string())?;
         }
         Ok::<Response, String>(r)
-    });
+    };
+    let parsed = if columns.is_some() || text.len() >= MEASURED_MESSAGE_BYTES {
+        measured("imu-lab:job-read", decode)
+    } else {
+        decode()
+    };
     let response: Response = match parsed {
         Ok(r) => r,
         Err(e) => {
