@@ -70,20 +70,9 @@ impl Table {
     }
 }
 
-/// Wall clock in ms: `Instant` natively, `Date.now()` in the browser (wasm32 has no `Instant`).
-fn now_ms() -> f64 {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        use std::sync::OnceLock;
-        use std::time::Instant;
-        static START: OnceLock<Instant> = OnceLock::new();
-        START.get_or_init(Instant::now).elapsed().as_secs_f64() * 1e3
-    }
-    #[cfg(target_arch = "wasm32")]
-    {
-        js_sys::Date::now()
-    }
-}
+#[path = "clock.rs"]
+mod clock;
+use clock::now_ms;
 
 /// Median wall time of `f` over `reps` runs, ms, and its last result.
 fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {

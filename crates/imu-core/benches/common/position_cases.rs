@@ -9,20 +9,9 @@ use imu_core::stance_detector::{detect_stance, StanceOptions};
 use imu_core::zupt_eskf::{run as run_filter, EskfOptions};
 use imu_core::{Recording, Silent};
 
-/// Wall clock in ms: `Instant` natively, `Date.now()` in the browser (wasm32 has no `Instant`).
-fn now_ms() -> f64 {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        use std::sync::OnceLock;
-        use std::time::Instant;
-        static START: OnceLock<Instant> = OnceLock::new();
-        START.get_or_init(Instant::now).elapsed().as_secs_f64() * 1e3
-    }
-    #[cfg(target_arch = "wasm32")]
-    {
-        js_sys::Date::now()
-    }
-}
+#[path = "clock.rs"]
+mod clock;
+use clock::now_ms;
 
 /// Best time of `reps` runs of `f`, ms, each run timing `inner` calls together (the browser clock ticks in
 /// whole milliseconds); also the last check value `f` returned.
