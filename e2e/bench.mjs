@@ -4,14 +4,8 @@
 // Frame time = from the frame's requestAnimationFrame timestamp to a task posted from inside the frame (it runs
 // after the frame's rAF callbacks, the effects they trigger, style, layout and paint): the main-thread work of
 // that frame. Also reported: the interval between frames, and long tasks (> 50 ms) seen by PerformanceObserver.
-import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { serve } from './serve.mjs';
-import { launch } from './browser.mjs';
+import { RATE, withLivePage } from './live-page.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
-const RATE = Number(process.env.RATE || 1000);
 const SECONDS = Number(process.env.SECONDS_MEASURED || 10);
 
 function pct(sorted, p) {
@@ -19,13 +13,7 @@ function pct(sorted, p) {
   return sorted[Math.min(sorted.length - 1, Math.floor((p / 100) * sorted.length))];
 }
 
-const server = await serve(DIST);
-const browser = await launch();
-try {
-  const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  await page.goto(`${server.url}?rate=${RATE}&motion=tumble${process.env.EXTRA || ""}`, { waitUntil: 'load' });
-  await page.waitForSelector('#live-acc', { timeout: 30000 });
-  await page.waitForTimeout(3000);
+await withLivePage(async (page) => {
   const r = await page.evaluate(async (seconds) => {
     const work = [];
     const interval = [];
@@ -68,7 +56,4 @@ try {
   console.log(`| frame interval | ${pct(iv, 50).toFixed(2)} | ${pct(iv, 95).toFixed(2)} | ${iv[iv.length - 1].toFixed(2)} | ${iv.length} |`);
   console.log(`long tasks (> 50 ms): ${r.longTasks}`);
   console.log(`goal p95 frame time < 8 ms: ${p95 < 8 ? 'met' : 'NOT met'}`);
-} finally {
-  await browser.close();
-  await server.close();
-}
+});

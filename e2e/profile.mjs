@@ -2,24 +2,12 @@
 // four plots visible, sampled by the Chrome DevTools Protocol profiler for SECONDS_MEASURED s (default 5);
 // EXTRA appends URL parameters, TOP is the number of rows.
 // Prints the functions with the most self time (JS and wasm, by name) and their share of the profiled time.
-import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { serve } from './serve.mjs';
-import { launch } from './browser.mjs';
+import { withLivePage } from './live-page.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
-const RATE = Number(process.env.RATE || 1000);
 const SECONDS = Number(process.env.SECONDS_MEASURED || 5);
 const TOP = Number(process.env.TOP || 40);
 
-const server = await serve(DIST);
-const browser = await launch();
-try {
-  const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  await page.goto(`${server.url}?rate=${RATE}&motion=tumble${process.env.EXTRA || ""}`, { waitUntil: 'load' });
-  await page.waitForSelector('#live-acc', { timeout: 30000 });
-  await page.waitForTimeout(3000);
+await withLivePage(async (page) => {
   const cdp = await page.context().newCDPSession(page);
   await cdp.send('Profiler.enable');
   await cdp.send('Profiler.setSamplingInterval', { interval: 100 });
@@ -46,7 +34,4 @@ try {
     .sort((a, b) => b[1] - a[1])
     .slice(0, TOP)
     .forEach(([k, v]) => console.log(`| ${k.slice(0, 110)} | ${v.toFixed(1)} | ${((100 * v) / (total - idle)).toFixed(1)} |`));
-} finally {
-  await browser.close();
-  await server.close();
-}
+});

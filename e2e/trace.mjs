@@ -1,23 +1,11 @@
 // Trace of the Live screen (the frame-time benchmark's setup) with the Chrome DevTools Protocol tracer:
 // where the renderer's main thread spends its time (script, paint, layout, canvas raster...), by trace event
 // name, over SECONDS_MEASURED s (default 4). Complements profile.mjs, which only sees script.
-import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { serve } from './serve.mjs';
-import { launch } from './browser.mjs';
+import { withLivePage } from './live-page.mjs';
 
-const here = path.dirname(fileURLToPath(import.meta.url));
-const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
-const RATE = Number(process.env.RATE || 1000);
 const SECONDS = Number(process.env.SECONDS_MEASURED || 4);
 
-const server = await serve(DIST);
-const browser = await launch();
-try {
-  const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
-  await page.goto(`${server.url}?rate=${RATE}&motion=tumble${process.env.EXTRA || ""}`, { waitUntil: 'load' });
-  await page.waitForSelector('#live-acc', { timeout: 30000 });
-  await page.waitForTimeout(3000);
+await withLivePage(async (page) => {
   const cdp = await page.context().newCDPSession(page);
   const events = [];
   cdp.on('Tracing.dataCollected', (d) => events.push(...d.value));
@@ -51,7 +39,4 @@ try {
     console.log('|---|---:|---:|---:|');
     for (const [k, v] of rows) console.log(`| ${k} | ${v.total.toFixed(1)} | ${v.n} | ${(v.total / v.n).toFixed(3)} |`);
   }
-} finally {
-  await browser.close();
-  await server.close();
-}
+});
