@@ -17,6 +17,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::calibrate_jobs::{job_for, outcome_of, Outcome};
 use super::library::open_library;
+use super::shared_worker::worker;
 use crate::plot::canvas::ScatterCanvas;
 use crate::plot::{
     decimate, draw_scatter, draw_series, Coverage, Layer, LayerStyle, PlotCanvas, PointSet,
@@ -54,16 +55,6 @@ fn method_index(m: Method) -> usize {
         Method::Thesis => 0,
         Method::Improved => 1,
     }
-}
-
-/// The worker, spawned on first use and kept for the page's life.
-fn worker(store: StoredValue<Option<WorkerClient>, LocalStorage>) -> Result<WorkerClient, String> {
-    if let Some(c) = store.get_value() {
-        return Ok(c);
-    }
-    let c = WorkerClient::spawn().map_err(|e| e.to_string())?;
-    store.set_value(Some(c.clone()));
-    Ok(c)
 }
 
 /// The magnetometer vector propagated by the gyrometer from the measured (calibrated) one, restarted every

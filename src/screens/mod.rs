@@ -14,4 +14,6 @@ pub mod live;
 pub mod position;
 pub mod position_jobs;
 #[cfg(target_arch = "wasm32")]
+pub mod shared_worker;
+#[cfg(target_arch = "wasm32")]
 pub mod source_glue;

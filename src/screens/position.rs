@@ -12,6 +12,7 @@ use leptos::prelude::*;
 use nalgebra::Vector3;
 
 use super::position_jobs::{plain_result, track_job, track_result, Algo, PositionResult};
+use super::shared_worker::worker;
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
 use crate::worker::client::measured;
@@ -19,16 +20,6 @@ use crate::worker::WorkerClient;
 
 fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
-}
-
-/// The screen's worker, spawned on first use and kept for the page's life.
-fn worker(store: StoredValue<Option<WorkerClient>, LocalStorage>) -> Result<WorkerClient, String> {
-    if let Some(c) = store.get_value() {
-        return Ok(c);
-    }
-    let c = WorkerClient::spawn().map_err(|e| e.to_string())?;
-    store.set_value(Some(c.clone()));
-    Ok(c)
 }
 
 #[component]
