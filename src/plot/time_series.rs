@@ -99,6 +99,8 @@ pub(crate) fn draw_axes<'a>(
 {
     let mut chart = ChartBuilder::on(root)
         .margin(6)
+        // Room for half of the last x tick label ("0 s"), which sits on the right edge.
+        .margin_right(16)
         .caption(caption, ("sans-serif", 14))
         .x_label_area_size(22)
         .y_label_area_size(52)

@@ -143,7 +143,7 @@ pub fn on_event(state: AppState, ev: SourceEvent) {
     match ev {
         SourceEvent::Samples(s) => state.ingest(&s),
         SourceEvent::Stats(s) => state.show_link(link_view(&s), crate::source::runner::now_ms()),
-        SourceEvent::Config(c) => state.message(format!("board configuration: {c:?}")),
+        SourceEvent::Config(c) => state.message(format!("board configuration: {c}")),
         SourceEvent::Status(m) => state.message(m),
         SourceEvent::Disconnected(why) => {
             state.flush_link();

@@ -202,9 +202,84 @@ impl Config {
     }
 }
 
+/// One line a person can read, e.g. "firmware 0.1.0 (protocol 1): 200 Hz, accelerometer +-8 g,
+/// gyrometer +-1000 deg/s, magnetometer 16-bit (ASA 128/128/128), DLPF 3, 115200 baud;
+/// sensors: MPU-9250, AK8963, BMP280".
+impl core::fmt::Display for Config {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let [ma, mi, pa] = self.firmware_version;
+        write!(
+            f,
+            "firmware {ma}.{mi}.{pa} (protocol {}): {} Hz, accelerometer +-{} g, gyrometer +-{} deg/s, \
+             magnetometer {}-bit (ASA {}/{}/{}), DLPF {}, {} baud; sensors:",
+            self.protocol_version,
+            self.sample_rate_hz,
+            self.accel_range.full_scale_g(),
+            self.gyro_range.full_scale_dps(),
+            self.mag_resolution.bits(),
+            self.asa[0],
+            self.asa[1],
+            self.asa[2],
+            self.dlpf_cfg,
+            self.baud,
+        )?;
+        let names = [
+            (SENSOR_MPU9250, "MPU-9250"),
+            (SENSOR_AK8963, "AK8963"),
+            (SENSOR_BMP280, "BMP280"),
+        ];
+        let mut any = false;
+        for (bit, name) in names {
+            if self.sensors & bit != 0 {
+                write!(f, "{} {name}", if any { "," } else { "" })?;
+                any = true;
+            }
+        }
+        if !any {
+            f.write_str(" none answered")?;
+        }
+        let missing = names.iter().filter(|(bit, _)| self.sensors & bit == 0);
+        for (i, (_, name)) in missing.enumerate() {
+            write!(f, "{}{name}", if i == 0 { " (missing: " } else { ", " })?;
+        }
+        if names.iter().any(|(bit, _)| self.sensors & bit == 0) {
+            f.write_str(")")?;
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn display_reads_as_a_sentence() {
+        extern crate std;
+        use std::string::ToString;
+        let c = Config {
+            accel_range: AccelRange::G8,
+            gyro_range: GyroRange::Dps1000,
+            sample_rate_hz: 200,
+            ..Config::default()
+        };
+        assert_eq!(
+            c.to_string(),
+            "firmware 0.1.0 (protocol 1): 200 Hz, accelerometer +-8 g, gyrometer +-1000 deg/s, \
+             magnetometer 16-bit (ASA 128/128/128), DLPF 3, 115200 baud; sensors: MPU-9250, AK8963, BMP280"
+        );
+        let no_baro = Config {
+            sensors: SENSOR_MPU9250 | SENSOR_AK8963,
+            ..c
+        };
+        assert!(no_baro
+            .to_string()
+            .ends_with("sensors: MPU-9250, AK8963 (missing: BMP280)"));
+        let none = Config { sensors: 0, ..c };
+        assert!(none
+            .to_string()
+            .ends_with("sensors: none answered (missing: MPU-9250, AK8963, BMP280)"));
+    }
 
     #[test]
     fn register_map_sensitivities() {
