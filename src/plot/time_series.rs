@@ -235,14 +235,15 @@ pub fn draw_path(
     }
     // Equal scales: widen the narrower axis to the canvas's aspect ratio.
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-    let aspect = (w.saturating_sub(60).max(1)) as f64 / (h.saturating_sub(50).max(1)) as f64;
+    let aspect = (w.saturating_sub(74).max(1)) as f64 / (h.saturating_sub(66).max(1)) as f64;
     let half_y = ((y1 - y0) / 2.0).max((x1 - x0) / 2.0 / aspect).max(0.05) * 1.1;
     let half_x = half_y * aspect;
     let mut chart = ChartBuilder::on(&root)
         .margin(6)
         .caption(format!("{title} ({unit})"), ("sans-serif", 14))
-        .x_label_area_size(22)
-        .y_label_area_size(44)
+        // Room for the tick labels and the axis names beside them.
+        .x_label_area_size(38)
+        .y_label_area_size(58)
         .build_cartesian_2d((cx - half_x)..(cx + half_x), (cy - half_y)..(cy + half_y))
         .map_err(draw_err)?;
     chart

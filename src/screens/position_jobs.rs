@@ -219,6 +219,12 @@ mod tests {
                 r.distance_m
             );
             assert!(r.acc_world.is_none() && !r.summary.is_empty());
+            // No magnetometer calibration: the screen says heading is unobservable, as the CLI does.
+            assert!(
+                r.summary.contains("heading: unobservable"),
+                "{algo:?}: {}",
+                r.summary
+            );
         }
     }
 

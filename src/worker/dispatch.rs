@@ -167,7 +167,10 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
                 velocity_mps: arr(&t.velocity_mps),
                 distance_m: t.summary.distance_m,
                 end_to_start_m: t.summary.end_to_start_m,
-                summary: t.summary.to_string(),
+                summary: match t.summary.heading_note() {
+                    Some(note) => format!("{}; {note}", t.summary),
+                    None => t.summary.to_string(),
+                },
                 stance: t.stance,
                 t_s: t.t_s,
             })

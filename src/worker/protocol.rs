@@ -114,7 +114,7 @@ pub enum JobResult {
         distance_m: f64,
         /// Distance of the last position from the first, m.
         end_to_start_m: f64,
-        /// The summary line as the CLI prints it.
+        /// The summary line as the CLI prints it, with the heading note when heading was unobservable.
         summary: String,
     },
 }

@@ -118,10 +118,8 @@ pub fn run(args: Args) -> Result<(), String> {
         imported.format.name(),
         args.out.display()
     );
-    if t.summary.heading_updates == 0 {
-        println!(
-            "heading: unobservable without a clean, calibrated magnetometer (zero-velocity updates fix tilt, not yaw)"
-        );
+    if let Some(note) = t.summary.heading_note() {
+        println!("{note}");
     }
     println!("{}", t.summary);
     Ok(())

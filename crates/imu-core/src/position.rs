@@ -181,6 +181,16 @@ pub struct TrackSummary {
     pub drift_budget: DriftBudget,
 }
 
+impl TrackSummary {
+    /// What to tell the user when no magnetometer heading update was applied: zero-velocity updates
+    /// make tilt observable but not yaw, so the path's heading is arbitrary (it starts at zero).
+    pub fn heading_note(&self) -> Option<&'static str> {
+        (self.heading_updates == 0).then_some(
+            "heading: unobservable without a clean, calibrated magnetometer (zero-velocity updates fix tilt, not yaw)",
+        )
+    }
+}
+
 impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(

@@ -209,6 +209,10 @@ fn xio_stairs_climb_and_straight_line() {
     );
     assert!(s < 0.05, "straightness {s}");
     assert!(len > 15.0, "length {len}");
+    assert!(
+        t.summary.heading_note().is_some(),
+        "no magnetometer: heading is unobservable"
+    );
     // With the magnetometer (x-io's are calibrated): heading updates are applied where the field is clean.
     let m = track(
         &rec,
@@ -227,5 +231,10 @@ fn xio_stairs_climb_and_straight_line() {
         100.0 * sm
     );
     assert!(m.summary.heading_updates > 100);
+    assert_eq!(
+        m.summary.heading_note(),
+        None,
+        "heading came from the magnetometer"
+    );
     assert!(sm < 0.05, "straightness with magnetometer {sm}");
 }
