@@ -18,9 +18,10 @@ use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ImageData};
 
 use super::decimate::{value_range, MinMaxBuffer};
 use super::raster::{PixelRect, Rgba};
-use super::sticky_range::{nice_step, StickyRange};
+use super::sticky_range::StickyRange;
+use super::ticks::{tick_decimals, tick_label};
 use super::time_series::{
-    draw_axes, draw_err, pale, root_of, LayerStyle, PlotError, CHANNEL_COLORS,
+    draw_axes, draw_err, pale, root_of, LayerStyle, PlotError, CHANNEL_COLORS, X_LABELS, Y_LABELS,
 };
 
 /// Pixel mapping of a chart's plotting area: data (relative s, the unit) to canvas pixels.
@@ -285,11 +286,16 @@ impl<const N: usize> LivePlot<N> {
                 self.title, self.unit, self.window_s
             );
             // As many decimals as the tick step needs (steps of 0.05 -> 2, of 5 -> 0).
-            let step = nice_step((y.1 - y.0) / 5.0);
-            let decimals = (-step.log10().floor()).clamp(0.0, 6.0) as usize;
-            let chart = draw_axes(&root, &caption, x, y, &|t| format!("{t:.0} s"), &|v| {
-                format!("{v:.decimals$}")
-            })?;
+            let dx = tick_decimals(x.0, x.1, X_LABELS);
+            let dy = tick_decimals(y.0, y.1, Y_LABELS);
+            let chart = draw_axes(
+                &root,
+                &caption,
+                x,
+                y,
+                &|t| format!("{} s", tick_label(*t, dx)),
+                &|v| tick_label(*v, dy),
+            )?;
             let spec = chart.as_coord_spec();
             let corners = (spec.translate(&(x.0, y.0)), spec.translate(&(x.1, y.1)));
             root.present().map_err(draw_err)?;

@@ -11,6 +11,7 @@ pub mod png;
 pub mod raster;
 pub mod scatter3d;
 pub mod sticky_range;
+pub mod ticks;
 pub mod time_series;
 
 pub use canvas::PlotCanvas;

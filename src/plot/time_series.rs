@@ -11,6 +11,7 @@ use plotters_canvas::CanvasBackend;
 use web_sys::HtmlCanvasElement;
 
 use super::decimate::{value_range, Bucket};
+use super::ticks::{tick_decimals, tick_label};
 
 /// Colours of the x, y and z channels (and of a fourth, e.g. a norm).
 pub const CHANNEL_COLORS: [RGBColor; 4] = [
@@ -86,6 +87,12 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// At most this many tick labels on a time-series chart's x axis (time) and y axis.
+pub(crate) const X_LABELS: usize = 6;
+pub(crate) const Y_LABELS: usize = 5;
+/// At most this many tick labels on each axis of a path chart.
+const PATH_LABELS: usize = 10;
+
 /// A time-series chart on `root`: caption, mesh with tick labels, over `x` (s) and `y` (the unit). Shared by
 /// [`draw_series`] and the live plots' cached background (`super::live_plot`), so both look the same.
 pub(crate) fn draw_axes<'a>(
@@ -108,8 +115,8 @@ pub(crate) fn draw_axes<'a>(
         .map_err(draw_err)?;
     chart
         .configure_mesh()
-        .x_labels(6)
-        .y_labels(5)
+        .x_labels(X_LABELS)
+        .y_labels(Y_LABELS)
         // Bold grid lines only: the light ones cost dozens of canvas strokes per redraw.
         .max_light_lines(0)
         .light_line_style(RGBColor(238, 238, 238))
@@ -150,8 +157,12 @@ pub fn draw_series<const N: usize>(
         })
         .unwrap_or((0.0, 1.0));
     let caption = format!("{} ({})", spec.title, spec.unit);
-    let x_label = |t: &f64| format!("{t:.1} s");
-    let y_label = |v: &f64| format!("{v:.3}");
+    let (dx, dy) = (
+        tick_decimals(t0, t1, X_LABELS),
+        tick_decimals(lo, hi, Y_LABELS),
+    );
+    let x_label = |t: &f64| format!("{} s", tick_label(*t, dx));
+    let y_label = |v: &f64| tick_label(*v, dy);
     let mut chart = draw_axes(&root, &caption, (t0, t1), (lo, hi), &x_label, &y_label)?;
     let mut any = false;
     for layer in layers {
@@ -238,16 +249,25 @@ pub fn draw_path(
     let aspect = (w.saturating_sub(74).max(1)) as f64 / (h.saturating_sub(66).max(1)) as f64;
     let half_y = ((y1 - y0) / 2.0).max((x1 - x0) / 2.0 / aspect).max(0.05) * 1.1;
     let half_x = half_y * aspect;
+    let (xr, yr) = ((cx - half_x, cx + half_x), (cy - half_y, cy + half_y));
+    let (dx, dy) = (
+        tick_decimals(xr.0, xr.1, PATH_LABELS),
+        tick_decimals(yr.0, yr.1, PATH_LABELS),
+    );
     let mut chart = ChartBuilder::on(&root)
         .margin(6)
         .caption(format!("{title} ({unit})"), ("sans-serif", 14))
         // Room for the tick labels and the axis names beside them.
         .x_label_area_size(38)
         .y_label_area_size(58)
-        .build_cartesian_2d((cx - half_x)..(cx + half_x), (cy - half_y)..(cy + half_y))
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         .map_err(draw_err)?;
     chart
         .configure_mesh()
+        .x_labels(PATH_LABELS)
+        .y_labels(PATH_LABELS)
+        .x_label_formatter(&|v| tick_label(*v, dx))
+        .y_label_formatter(&|v| tick_label(*v, dy))
         .x_desc(axis_names.0)
         .y_desc(axis_names.1)
         .light_line_style(RGBColor(238, 238, 238))
