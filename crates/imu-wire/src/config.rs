@@ -238,11 +238,18 @@ impl core::fmt::Display for Config {
         if !any {
             f.write_str(" none answered")?;
         }
-        let missing = names.iter().filter(|(bit, _)| self.sensors & bit == 0);
-        for (i, (_, name)) in missing.enumerate() {
-            write!(f, "{}{name}", if i == 0 { " (missing: " } else { ", " })?;
+        let mut missing = 0;
+        for (bit, name) in names {
+            if self.sensors & bit == 0 {
+                write!(
+                    f,
+                    "{}{name}",
+                    if missing == 0 { " (missing: " } else { ", " }
+                )?;
+                missing += 1;
+            }
         }
-        if names.iter().any(|(bit, _)| self.sensors & bit == 0) {
+        if missing > 0 {
             f.write_str(")")?;
         }
         Ok(())
