@@ -2,10 +2,10 @@
 //! read back; the quick live magnetometer fit and coverage shown while tumbling; the still-pose ticks of the
 //! accelerometer step.
 
+use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::mag_quality::{region_centre, MagQuality};
+use imu_core::calibration::static_detector::{detect_static, StaticOptions};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
-use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
-use imu_core::mag_quality::{region_centre, MagQuality};
-use imu_core::static_detector::{detect_static, StaticOptions};
 use imu_core::Recording;
 use nalgebra::Vector3;
 
@@ -19,7 +19,7 @@ pub const FIELD_UT: f64 = 52.0854;
 pub const POSES_NEEDED: (usize, usize) = (6, 9);
 
 /// Two still poses closer than this are the same pose, deg (the core's `DISTINCT_POSE_DEG`).
-pub const DISTINCT_DEG: f64 = imu_core::accel_calibration::DISTINCT_POSE_DEG;
+pub const DISTINCT_DEG: f64 = imu_core::calibration::accel_calibration::DISTINCT_POSE_DEG;
 
 /// Points used by the live fit (evenly thinned), enough for a stable ellipsoid, small enough for a frame.
 pub const LIVE_FIT_POINTS: usize = 600;
@@ -148,7 +148,7 @@ pub fn job_for(
             recording: rec.clone(),
             method,
             formulation: "auto".into(),
-            particles: imu_core::accel_calibration::AccelOptions::default().particles,
+            particles: imu_core::calibration::accel_calibration::AccelOptions::default().particles,
             seed: 1,
             gyro: draft.gyrometer.clone(),
         }),

@@ -1,5 +1,5 @@
 //! Position screen: for the current recording (calibrated with the active calibration when one is
-//! selected), `imu_core::position::track` with the thesis pipeline (5.2, 5.4: gravity removal and double
+//! selected), `imu_core::navigation::position::track` with the thesis pipeline (5.2, 5.4: gravity removal and double
 //! integration) or the zero-velocity-aided filter (ZUPT), or the plain double integration of
 //! `dead_reckoning` with the gravity-removed acceleration shown; x/y/z against time, the path in the
 //! horizontal plane, distance travelled, end-to-start gap and the drift budget. The thesis pipeline and

@@ -3,7 +3,7 @@
 //! is cheap enough for the page itself. Plain data, tested natively.
 
 use imu_core::calibration::CalibrationSet;
-use imu_core::position::{TrackMethod, TrackOptions};
+use imu_core::navigation::position::{TrackMethod, TrackOptions};
 use imu_core::Recording;
 use nalgebra::Vector3;
 

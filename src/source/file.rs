@@ -1,10 +1,10 @@
-//! Recordings from and to files: import with `imu_core::import::import_any` (canonical CSV, imucal, x-io,
-//! PyShoe, imu_tk, MotionCal), export as the canonical CSV (`imu_core::recording_csv::write_csv`), and the
+//! Recordings from and to files: import with `imu_core::io::import::import_any` (canonical CSV, imucal, x-io,
+//! PyShoe, imu_tk, MotionCal), export as the canonical CSV (`imu_core::io::recording_csv::write_csv`), and the
 //! browser helpers to read a picked `File` and to download text as a file.
 
 use super::SourceError;
 use crate::storage::ExportFile;
-use imu_core::import::{import_any, Imported};
+use imu_core::io::import::{import_any, Imported};
 use imu_core::Recording;
 
 /// Imports a recording file the user picked (format auto-detected).
@@ -17,7 +17,7 @@ pub fn export_csv(rec: &Recording, stem: &str) -> ExportFile {
     ExportFile {
         file_name: format!("{stem}.csv"),
         mime: "text/csv",
-        text: imu_core::recording_csv::write_csv(rec),
+        text: imu_core::io::recording_csv::write_csv(rec),
     }
 }
 

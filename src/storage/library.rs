@@ -1,6 +1,6 @@
 //! The calibration library: saved calibrations (name, date, board, method, quality) kept in one key of a
 //! [`KeyValueStore`], with an active selection, rename, delete, export/import of calibration files
-//! (`docs/calibration-format.md`, `imu_core::calibration_file`) and share links.
+//! (`docs/calibration-format.md`, `imu_core::calibration::calibration_file`) and share links.
 //!
 //! Every change is written as one `set` of the whole library, so a refused write (a full store) leaves the
 //! library exactly as it was, and a bad import changes nothing. Damaged stored data is reported as
@@ -8,8 +8,8 @@
 
 use super::kv::{KeyValueStore, StorageError};
 use super::share;
+use imu_core::calibration::calibration_file;
 use imu_core::calibration::CalibrationSet;
-use imu_core::calibration_file;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -36,7 +36,7 @@ pub struct LibraryEntry {
     pub sensors: Vec<String>,
     /// Quality numbers of every sensor, keyed "<sensor>.<metric>" (e.g. "magnetometer.spread_pct"); finite only.
     pub quality: BTreeMap<String, f64>,
-    /// The calibration file text (JSON, `imu_core::calibration_file` format).
+    /// The calibration file text (JSON, `imu_core::calibration::calibration_file` format).
     pub calibration: String,
 }
 

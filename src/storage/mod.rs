@@ -12,7 +12,7 @@
 //!   All return [`LibraryError`], whose `Display` is the sentence to show. Any failed call leaves the library
 //!   unchanged (one atomic write per change); saving an identical calibration twice returns the first id.
 //! - [`parse_calibration_file`]: validate a picked file without touching the library (size <= [`MAX_FILE_BYTES`],
-//!   UTF-8, `imu_core::calibration_file::from_json`).
+//!   UTF-8, `imu_core::calibration::calibration_file::from_json`).
 //! - [`share::link`] / [`share::calibration_from_fragment`]: the `#cal=<base64url>` fragment on its own.
 //!
 //! The stored form is one JSON document under [`LIBRARY_KEY`]: `{ version: 1, entries: [LibraryEntry], active }`.

@@ -2,11 +2,13 @@
 //! directly (natively and in wasm) because it needs no worker.
 
 use super::protocol::{finite_meta, finite_quality, Job, JobResult, MagQualityData};
-use imu_core::accel_calibration::{calibrate_accelerometer, AccelOptions, Formulation};
-use imu_core::calibrate_all::{calibrate_all, AllOptions};
-use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
-use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
-use imu_core::position::track;
+use imu_core::calibration::accel_calibration::{
+    calibrate_accelerometer, AccelOptions, Formulation,
+};
+use imu_core::calibration::calibrate_all::{calibrate_all, AllOptions};
+use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::navigation::position::track;
 use imu_core::progress::Progress;
 
 /// Runs `job`, reporting progress; the error is the sentence to show the user.

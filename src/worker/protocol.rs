@@ -9,7 +9,7 @@
 
 use super::recording_data::RecordingData;
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
-use imu_core::position::TrackOptions;
+use imu_core::navigation::position::TrackOptions;
 use serde::{Deserialize, Serialize};
 
 /// One job for the worker; `id` is chosen by the page and echoed in every response about it.
@@ -62,7 +62,7 @@ pub enum Job {
         name: String,
         board: String,
     },
-    /// Position over a recording (`imu_core::position::track`), with an optional calibration applied first.
+    /// Position over a recording (`imu_core::navigation::position::track`), with an optional calibration applied first.
     Track {
         recording: RecordingData,
         calibration: Option<CalibrationSet>,
@@ -119,7 +119,7 @@ pub enum JobResult {
     },
 }
 
-/// `imu_core::mag_quality::MagQuality` as plain data (all in percent).
+/// `imu_core::calibration::mag_quality::MagQuality` as plain data (all in percent).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct MagQualityData {
     pub spread_pct: f64,

@@ -2,8 +2,8 @@
 //! instability and rate random walk per axis, beside the MPU-9250 datasheet figures.
 
 use clap::Args as ClapArgs;
-use imu_core::allan::{analyze, SensorNoise};
-use imu_core::import::import_any;
+use imu_core::io::import::import_any;
+use imu_core::noise::allan::{analyze, SensorNoise};
 use std::path::PathBuf;
 
 /// Allan deviation and noise figures of a still recording (any format `convert` reads).

@@ -4,13 +4,15 @@
 //! gyrometer, the gyrometer's for the accelerometer), and they are kept in the output.
 
 use clap::{Args as ClapArgs, ValueEnum};
-use imu_core::accel_calibration::{calibrate_accelerometer, AccelOptions, Formulation};
-use imu_core::calibrate_all::{calibrate_all, AllOptions};
+use imu_core::calibration::accel_calibration::{
+    calibrate_accelerometer, AccelOptions, Formulation,
+};
+use imu_core::calibration::calibrate_all::{calibrate_all, AllOptions};
+use imu_core::calibration::calibration_file::{from_json, to_json};
+use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
-use imu_core::calibration_file::{from_json, to_json};
-use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
-use imu_core::import::import_any;
-use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::io::import::import_any;
 use imu_core::Silent;
 use std::path::PathBuf;
 

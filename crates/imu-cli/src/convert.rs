@@ -3,8 +3,8 @@
 //! at the top of the output.
 
 use clap::Args as ClapArgs;
-use imu_core::import::{self, imu_tk, motioncal, Format, Imported};
-use imu_core::recording_csv::write_csv;
+use imu_core::io::import::{self, imu_tk, motioncal, Format, Imported};
+use imu_core::io::recording_csv::write_csv;
 use std::path::PathBuf;
 
 /// Convert a recording from another tool to imu-lab's recording CSV (SI units).

@@ -2,7 +2,7 @@
 //! lines) to a recording CSV, with what the decoder dropped.
 
 use clap::{Args as ClapArgs, ValueEnum};
-use imu_core::recording_csv::write_csv;
+use imu_core::io::recording_csv::write_csv;
 use imu_core::{Recording, Sample};
 use imu_wire::{CsvUnits, Decoder, Event, Stats, Timeline};
 use nalgebra::Vector3;

@@ -2,7 +2,7 @@
 //! would send them (config frame first and about once a second, one data frame per sample).
 
 use clap::Args as ClapArgs;
-use imu_core::recording_csv::read_csv;
+use imu_core::io::recording_csv::read_csv;
 use imu_wire::{AccelRange, Config, Encoder, GyroRange, MagResolution, SiSample, MAX_FRAME};
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! optionally its truth (orientation, true signals, distortions, noise) as JSON.
 
 use clap::Args as ClapArgs;
-use imu_core::recording_csv::write_csv;
+use imu_core::io::recording_csv::write_csv;
 use imu_core::simulation::{simulate, Noise, RotationMode, Scenario, SimConfig};
 use std::path::PathBuf;
 

@@ -4,13 +4,13 @@
 //! level-floor height resets of the foot mode.
 
 use clap::Args as ClapArgs;
-use imu_core::calibration_file::from_json;
-use imu_core::import::import_any;
-use imu_core::level_floor::LevelFloorOptions;
-use imu_core::position::{track, track_csv, TrackMethod, TrackOptions};
-use imu_core::quadrature::Rule;
-use imu_core::stance_detector::Detector;
-use imu_core::thesis_pipeline::RotationForm;
+use imu_core::calibration::calibration_file::from_json;
+use imu_core::io::import::import_any;
+use imu_core::math::quadrature::Rule;
+use imu_core::navigation::level_floor::LevelFloorOptions;
+use imu_core::navigation::position::{track, track_csv, TrackMethod, TrackOptions};
+use imu_core::navigation::stance_detector::Detector;
+use imu_core::navigation::thesis_pipeline::RotationForm;
 use imu_core::Silent;
 use std::path::PathBuf;
 

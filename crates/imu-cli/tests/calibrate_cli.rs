@@ -3,9 +3,9 @@
 mod common;
 
 use common::bin;
+use imu_core::calibration::calibration_file::{from_json, to_json};
 use imu_core::calibration::{CalibrationMeta, CalibrationSet, SensorCalibration, SensorKind};
-use imu_core::calibration_file::{from_json, to_json};
-use imu_core::recording_csv::write_csv;
+use imu_core::io::recording_csv::write_csv;
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig, Simulated};
 use std::path::PathBuf;
 

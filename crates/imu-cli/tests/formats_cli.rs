@@ -3,7 +3,7 @@
 mod common;
 
 use common::{bin, fixture};
-use imu_core::recording_csv::{read_csv, write_csv};
+use imu_core::io::recording_csv::{read_csv, write_csv};
 use imu_core::{Recording, Sample};
 use nalgebra::Vector3;
 use std::path::PathBuf;

@@ -3,7 +3,7 @@
 mod common;
 
 use common::run;
-use imu_core::recording_csv::read_csv;
+use imu_core::io::recording_csv::read_csv;
 use std::path::PathBuf;
 
 const PYSHOE: &str = concat!(

@@ -13,7 +13,7 @@ fn main() {
         "/../../tests/fixtures/xio-gait/long_walk.csv"
     );
     let text = std::fs::read_to_string(path).expect("the x-io long walk fixture");
-    let rec = imu_core::import::xio::read_ngimu(&text)
+    let rec = imu_core::io::import::xio::read_ngimu(&text)
         .expect("readable NGIMU file")
         .recording;
     print!("{}", cases::run(&rec, "native, x-io long walk", 5, 1));

@@ -5,10 +5,12 @@
 //! `cargo run --release -p imu-core --example detector_sweep -- [--detector shoe|acc-variance|angular-rate]
 //!  [--min-still 0.02,0.04,...] [gamma ...]` (run from the repository root).
 
-use imu_core::import::{pyshoe, xio};
-use imu_core::position::{track, TrackOptions};
-use imu_core::stance_detector::Detector;
-use imu_core::track_metrics::{align_least_squares, armse, climb, end_to_start, straightness};
+use imu_core::io::import::{pyshoe, xio};
+use imu_core::navigation::position::{track, TrackOptions};
+use imu_core::navigation::stance_detector::Detector;
+use imu_core::navigation::track_metrics::{
+    align_least_squares, armse, climb, end_to_start, straightness,
+};
 use imu_core::{Recording, Silent};
 use nalgebra::Vector3;
 

@@ -1,10 +1,12 @@
 //! Degenerate input to the three calibrations (accelerometer, gyrometer, magnetometer): empty, one orientation
 //! only, fewer than 4 poses, NaN samples, constant data. Each gives a typed error, never a panic or a NaN result.
 
-use imu_core::accel_calibration::{calibrate_accelerometer, AccelOptions, Formulation};
+use imu_core::calibration::accel_calibration::{
+    calibrate_accelerometer, AccelOptions, Formulation,
+};
+use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::calibration::{CalibrationError, Method};
-use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
-use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
 use imu_core::{Recording, Silent};
 use nalgebra::Vector3;

@@ -1,7 +1,7 @@
 //! The importers and the recording CSV on the real recordings in tests/fixtures.
 
-use imu_core::import::{self, imucal, pyshoe, xio, Format};
-use imu_core::recording_csv::{read_csv, write_csv};
+use imu_core::io::import::{self, imucal, pyshoe, xio, Format};
+use imu_core::io::recording_csv::{read_csv, write_csv};
 
 fn fixture(rel: &str) -> String {
     let path = format!("{}/../../tests/fixtures/{rel}", env!("CARGO_MANIFEST_DIR"));

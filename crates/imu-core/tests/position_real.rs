@@ -2,9 +2,9 @@
 //! track), x-io's NGIMU loops (end-point distance from the start), x-io's stairs (climb) and straight
 //! line (straightness); the thesis pipeline's error on the same data, beside the filter's.
 
-use imu_core::import::{pyshoe, xio};
-use imu_core::position::{track, TrackMethod, TrackOptions};
-use imu_core::track_metrics::{
+use imu_core::io::import::{pyshoe, xio};
+use imu_core::navigation::position::{track, TrackMethod, TrackOptions};
+use imu_core::navigation::track_metrics::{
     align_least_squares, align_pyshoe, armse, climb, end_to_start, straightness,
 };
 use imu_core::Silent;
@@ -79,13 +79,13 @@ fn pyshoe_vicon_armse_at_most_pyshoes_best() {
     assert!(thesis_err > 1.0, "thesis pipeline error {thesis_err} m");
     // With PyShoe's own optimal labels the filter does about as well as with our detector.
     let opts = TrackOptions::default();
-    let out = imu_core::zupt_eskf::run(
+    let out = imu_core::navigation::zupt_eskf::run(
         &trial.recording.t_s,
         trial.recording.acc().unwrap(),
         trial.recording.gyr().unwrap(),
         None,
         &trial.zv,
-        &imu_core::zupt_eskf::EskfOptions {
+        &imu_core::navigation::zupt_eskf::EskfOptions {
             noise: opts.noise,
             init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
             level_floor: opts.level_floor,

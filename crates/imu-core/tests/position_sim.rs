@@ -3,10 +3,10 @@
 //! acceleration noise, exponent fitted over Monte-Carlo runs), and the zero-velocity filter on the
 //! thesis's hand-moved stop-and-go experiment (6.6.4) with the MPU-9250's datasheet noise.
 
-use imu_core::position::{track, TrackMethod, TrackOptions};
-use imu_core::quadrature::Rule;
+use imu_core::math::quadrature::Rule;
+use imu_core::navigation::position::{track, TrackMethod, TrackOptions};
+use imu_core::navigation::thesis_pipeline::{thesis_track, RotationForm, ThesisOptions};
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
-use imu_core::thesis_pipeline::{thesis_track, RotationForm, ThesisOptions};
 use imu_core::Silent;
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
@@ -154,7 +154,7 @@ fn white_acceleration_noise_grows_as_t_to_the_three_halves() {
         .map(|(x, y)| (x - mx) * (y - my))
         .sum::<f64>()
         / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
-    let theory8 = imu_core::drift_budget::white_acc_error_m(density, 8.0);
+    let theory8 = imu_core::navigation::drift_budget::white_acc_error_m(density, 8.0);
     println!(
         "white noise, {runs} runs: rms position {:?} m at {times:?} s; fitted exponent {slope:.3} (theory 1.5); at 8 s {:.4} m vs N t^1.5/sqrt 3 = {theory8:.4} m",
         rms.iter().map(|r| (r * 1e4).round() / 1e4).collect::<Vec<_>>(),

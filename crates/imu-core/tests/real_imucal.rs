@@ -6,9 +6,11 @@
 //! The poses were recorded as separate parts (time gaps between them), so the gyrometer cannot link them and the
 //! six poses are too few for norm-only: `Auto` picks the six-position (Ferraris) solution.
 
-use imu_core::accel_calibration::{calibrate_accelerometer, AccelOptions, Formulation};
-use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
-use imu_core::import::imucal::read_annotated;
+use imu_core::calibration::accel_calibration::{
+    calibrate_accelerometer, AccelOptions, Formulation,
+};
+use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+use imu_core::io::import::imucal::read_annotated;
 use imu_core::Silent;
 use nalgebra::Vector3;
 

@@ -1,6 +1,6 @@
 //! The simulator against its own truth: frames, noise levels, distortions, rotation modes, coverage.
 
-use imu_core::mag_quality::mag_quality;
+use imu_core::calibration::mag_quality::mag_quality;
 use imu_core::simulation::{
     helsinki_field_ut, simulate, Distortions, Noise, RotationMode, Scenario, SimConfig, G_MPS2,
 };

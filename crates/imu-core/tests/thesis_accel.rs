@@ -7,7 +7,9 @@
 //! (datasheet noise; 20 dB of the turn rates would be 0.2 rad/s of noise, which no real gyro has) and is taken
 //! as calibrated with its true model, so the accelerometer step is judged alone.
 
-use imu_core::accel_calibration::{calibrate_accelerometer, norm_gauge, AccelOptions, Formulation};
+use imu_core::calibration::accel_calibration::{
+    calibrate_accelerometer, norm_gauge, AccelOptions, Formulation,
+};
 use imu_core::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind,
 };

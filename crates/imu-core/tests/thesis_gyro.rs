@@ -3,8 +3,8 @@
 //! The magnetometer is taken as calibrated with its true model, so the gyro calibration is judged alone
 //! (calibrate_all chains the estimated one).
 
+use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::{CalibrationMeta, Method, SensorCalibration, SensorKind};
-use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig, Simulated};
 use imu_core::Silent;
 

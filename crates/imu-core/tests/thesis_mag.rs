@@ -2,7 +2,7 @@
 //! EKF and the improved ALS fit, and the improved fit at datasheet noise. Errors are gauge-invariant:
 //! K^T K (K = T^-1) against the truth's, relative Frobenius; bias per axis in uT.
 
-use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
 use imu_core::{Method, Silent};
 use nalgebra::{Matrix3, Vector3};

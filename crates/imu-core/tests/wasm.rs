@@ -25,7 +25,7 @@ fn recording_rate_in_browser() {
 
 #[wasm_bindgen_test]
 fn formats_recording_csv_round_trip_in_browser() {
-    use imu_core::recording_csv::{read_csv, write_csv};
+    use imu_core::io::recording_csv::{read_csv, write_csv};
     let text = "t_s,acc_x,acc_y,acc_z\n0,0.123456789123,-9.80665,1e-7\n0.005,1,2,3\n";
     let r = read_csv(text).unwrap();
     let back = read_csv(&write_csv(&r)).unwrap();
@@ -39,7 +39,7 @@ fn formats_recording_csv_round_trip_in_browser() {
 #[wasm_bindgen_test]
 fn formats_imucal_annotated_session_in_browser() {
     let text = include_str!("../../../tests/fixtures/imucal/annotated_session.csv");
-    let s = imu_core::import::imucal::read_annotated(text).unwrap();
+    let s = imu_core::io::import::imucal::read_annotated(text).unwrap();
     assert_eq!(s.recording.len(), 9414);
     assert_eq!(s.part("x_a"), Some(1028..2089));
     assert_eq!(s.part("z_rot"), Some(7994..9414));
@@ -52,15 +52,15 @@ fn formats_imucal_annotated_session_in_browser() {
 #[wasm_bindgen_test]
 fn formats_import_any_pyshoe_in_browser() {
     let text = include_str!("../../../tests/fixtures/pyshoe-vicon/2017-11-22-11-48-35.csv");
-    let imp = imu_core::import::import_any("trial.csv", text.as_bytes()).unwrap();
-    assert_eq!(imp.format, imu_core::import::Format::PyShoe);
+    let imp = imu_core::io::import::import_any("trial.csv", text.as_bytes()).unwrap();
+    assert_eq!(imp.format, imu_core::io::import::Format::PyShoe);
     assert_eq!(imp.recording.len(), 4102);
-    assert!(imu_core::import::import_any("x.csv", b"\xff\xfe").is_err());
+    assert!(imu_core::io::import::import_any("x.csv", b"\xff\xfe").is_err());
 }
 
 #[wasm_bindgen_test]
 fn formats_calibration_file_in_browser() {
-    use imu_core::calibration_file::{from_json, to_json};
+    use imu_core::calibration::calibration_file::{from_json, to_json};
     let text = r#"{"version":1,"name":"b","magnetometer":{"T":[[1.376,0.01,-0.04],[0.01,0.98,-0.09],[0.04,-0.03,0.8123]],"bias":[-21.5,11.0,-50.3],"unit":"uT"}}"#;
     let set = from_json(text).unwrap();
     assert_eq!(from_json(&to_json(&set)).unwrap(), set);
@@ -73,7 +73,7 @@ fn formats_calibration_file_in_browser() {
 
 #[wasm_bindgen_test]
 fn formats_quadrature_and_gram_schmidt_in_browser() {
-    use imu_core::quadrature::{cumulative, Rule};
+    use imu_core::math::quadrature::{cumulative, Rule};
     let t: Vec<f64> = (0..1001).map(|i| i as f64 * 0.005).collect();
     let f: Vec<f64> = t.iter().map(|&x| (2.0 * x).cos()).collect();
     let v = cumulative(Rule::Simpson, &t, &f).unwrap();
@@ -86,8 +86,8 @@ fn formats_quadrature_and_gram_schmidt_in_browser() {
     let r = nalgebra::Rotation3::from_euler_angles(0.3, -1.1, 2.0);
     let a = r.matrix()
         + nalgebra::Matrix3::new(1e-4, -2e-4, 3e-5, 5e-5, -1e-4, 2e-4, -3e-4, 1e-4, 1e-4);
-    let q = imu_core::gram_schmidt::reorthonormalize(&a).unwrap();
-    assert!(imu_core::gram_schmidt::orthogonality_error(q.matrix()) < 1e-14);
+    let q = imu_core::math::gram_schmidt::reorthonormalize(&a).unwrap();
+    assert!(imu_core::math::gram_schmidt::orthogonality_error(q.matrix()) < 1e-14);
 }
 
 #[wasm_bindgen_test]
@@ -99,7 +99,7 @@ fn formats_allan_white_noise_in_browser() {
     let mut rng = StdRng::seed_from_u64(1);
     let d = Normal::new(0.0, density * rate.sqrt()).unwrap();
     let y: Vec<f64> = (0..120_000).map(|_| d.sample(&mut rng) + 0.02).collect();
-    let f = imu_core::allan::noise_figures(&y, rate).unwrap();
+    let f = imu_core::noise::allan::noise_figures(&y, rate).unwrap();
     assert!((f.white.unwrap() / density - 1.0).abs() < 0.03);
 }
 
@@ -109,7 +109,7 @@ fn formats_allan_white_noise_in_browser() {
 
 #[wasm_bindgen_test]
 fn sim_mag_thesis_631_improved_in_browser() {
-    use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
+    use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
     use imu_core::simulation::{simulate, Scenario, SimConfig};
     let s = simulate(&SimConfig::preset(Scenario::Thesis631, 1)).unwrap();
     assert_eq!(s.recording.len(), 20000);
@@ -136,7 +136,7 @@ fn sim_mag_thesis_631_improved_in_browser() {
 
 #[wasm_bindgen_test]
 fn sim_mag_degenerate_magnetometer_input_in_browser() {
-    use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
+    use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
     let o = MagOptions::default();
     let constant = vec![nalgebra::Vector3::new(10.0, -20.0, 30.0); 500];
     assert!(calibrate_magnetometer(&constant, &o, &mut imu_core::Silent).is_err());
@@ -147,10 +147,10 @@ fn sim_mag_degenerate_magnetometer_input_in_browser() {
 
 #[wasm_bindgen_test]
 fn position_pyshoe_armse_in_browser() {
-    use imu_core::position::{track, TrackOptions};
-    use imu_core::track_metrics::{align_least_squares, armse};
+    use imu_core::navigation::position::{track, TrackOptions};
+    use imu_core::navigation::track_metrics::{align_least_squares, armse};
     let text = include_str!("../../../tests/fixtures/pyshoe-vicon/2017-11-22-11-48-35.csv");
-    let trial = imu_core::import::pyshoe::read(text).unwrap();
+    let trial = imu_core::io::import::pyshoe::read(text).unwrap();
     let t = track(
         &trial.recording,
         None,
@@ -175,9 +175,11 @@ fn position_pyshoe_armse_in_browser() {
 
 #[wasm_bindgen_test]
 fn position_xio_short_walk_closes_in_browser() {
-    use imu_core::position::{track, TrackOptions};
+    use imu_core::navigation::position::{track, TrackOptions};
     let text = include_str!("../../../tests/fixtures/xio-gait/short_walk.csv");
-    let rec = imu_core::import::xio::read_ngimu(text).unwrap().recording;
+    let rec = imu_core::io::import::xio::read_ngimu(text)
+        .unwrap()
+        .recording;
     let t = track(&rec, None, &TrackOptions::default(), &mut imu_core::Silent).unwrap();
     let end = (t.position_m.last().unwrap() - t.position_m[0]).norm();
     console_log!(
@@ -190,7 +192,7 @@ fn position_xio_short_walk_closes_in_browser() {
 
 #[wasm_bindgen_test]
 fn position_stop_and_go_in_browser() {
-    use imu_core::position::{track, TrackOptions};
+    use imu_core::navigation::position::{track, TrackOptions};
     use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
     let sim = simulate(&SimConfig {
         scenario: Scenario::StopAndGo {
@@ -218,8 +220,8 @@ fn position_stop_and_go_in_browser() {
 
 #[wasm_bindgen_test]
 fn accel_gyro_thesis632_improved_gyro_in_browser() {
+    use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions};
     use imu_core::calibration::{CalibrationMeta, SensorCalibration, SensorKind};
-    use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions};
     use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
     let mut cfg = SimConfig::preset(Scenario::Thesis632, 1);
     cfg.noise = Noise::SnrDb(20.0);
@@ -270,7 +272,7 @@ fn accel_gyro_poses(
 
 #[wasm_bindgen_test]
 fn accel_gyro_thesis633_gyro_aided_and_norm_only_in_browser() {
-    use imu_core::accel_calibration::{
+    use imu_core::calibration::accel_calibration::{
         calibrate_accelerometer, norm_gauge, AccelOptions, Formulation,
     };
     use imu_core::calibration::{CalibrationError, CalibrationMeta, SensorCalibration, SensorKind};
@@ -328,10 +330,10 @@ fn accel_gyro_thesis633_gyro_aided_and_norm_only_in_browser() {
 
 #[wasm_bindgen_test]
 fn accel_gyro_imucal_ferraris_in_browser() {
-    use imu_core::accel_calibration::{calibrate_accelerometer, AccelOptions};
-    use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+    use imu_core::calibration::accel_calibration::{calibrate_accelerometer, AccelOptions};
+    use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
     let text = include_str!("../../../tests/fixtures/imucal/annotated_session.csv");
-    let s = imu_core::import::imucal::read_annotated(text).unwrap();
+    let s = imu_core::io::import::imucal::read_annotated(text).unwrap();
     let o = AccelOptions {
         g_mps2: 9.81,
         ..Default::default()
@@ -357,9 +359,9 @@ fn accel_gyro_imucal_ferraris_in_browser() {
 
 #[wasm_bindgen_test]
 fn accel_gyro_degenerate_in_browser() {
-    use imu_core::accel_calibration::{calibrate_accelerometer, AccelOptions};
+    use imu_core::calibration::accel_calibration::{calibrate_accelerometer, AccelOptions};
+    use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions};
     use imu_core::calibration::CalibrationError;
-    use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions};
     let n = 1000;
     let mut rec = imu_core::Recording {
         t_s: (0..n).map(|k| k as f64 * 0.01).collect(),

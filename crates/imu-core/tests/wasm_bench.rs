@@ -20,7 +20,7 @@ fn bench_calibration_table_in_wasm() {
 
 #[wasm_bindgen_test]
 fn bench_magnetometer_improved_20k() {
-    use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
+    use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
     use imu_core::simulation::{simulate, Scenario, SimConfig};
     let t0 = js_sys::Date::now();
     let s = simulate(&SimConfig::preset(Scenario::Thesis631, 1)).unwrap();

@@ -14,7 +14,9 @@ mod cases;
 #[wasm_bindgen_test]
 fn position_throughput_in_the_browser() {
     let text = include_str!("../../../tests/fixtures/xio-gait/short_walk.csv");
-    let rec = imu_core::import::xio::read_ngimu(text).unwrap().recording;
+    let rec = imu_core::io::import::xio::read_ngimu(text)
+        .unwrap()
+        .recording;
     for line in cases::run(&rec, "wasm32, headless Chromium, x-io short walk", 3, 10).lines() {
         console_log!("{line}");
     }

@@ -3,7 +3,7 @@
 //! truth (20000 samples), the passes to converge, the wall time and the parameter error. Rows are added with
 //! `Table::row` (one block per sensor); `run` returns the whole table as text.
 
-use imu_core::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
 use imu_core::{Method, Silent};
 use nalgebra::Matrix3;
@@ -159,8 +159,8 @@ fn magnetometer(table: &mut Table) {
 
 /// Gyrometer rows (accel-gyro): thesis 6.3.2, 20000 samples; the magnetometer taken as calibrated (its true model).
 fn gyrometer(table: &mut Table) {
+    use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
     use imu_core::calibration::{CalibrationMeta, SensorCalibration, SensorKind};
-    use imu_core::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
     for (case, noise) in [
         ("6.3.2, 20 dB", Noise::SnrDb(20.0)),
         ("6.3.2, datasheet", Noise::Datasheet),
@@ -259,7 +259,7 @@ fn gyrometer(table: &mut Table) {
 /// Accelerometer rows (accel-gyro): thesis 6.3.3 T and bias_a, poses at 1000 Hz (4000 samples per pose), 20 dB
 /// on the accelerometer, the gyrometer at datasheet noise and taken as calibrated (see tests/thesis_accel.rs).
 fn accelerometer(table: &mut Table) {
-    use imu_core::accel_calibration::{
+    use imu_core::calibration::accel_calibration::{
         calibrate_accelerometer, norm_gauge, AccelOptions, Formulation,
     };
     use imu_core::calibration::{CalibrationMeta, SensorCalibration, SensorKind};

@@ -4,9 +4,9 @@
 //! result so the number is for correct work. `run` returns the table as text, in samples/s and times
 //! real time at 200 Hz (goal for the filter: at least 1000 x).
 
-use imu_core::position::{track, TrackMethod, TrackOptions};
-use imu_core::stance_detector::{detect_stance, StanceOptions};
-use imu_core::zupt_eskf::{run as run_filter, EskfOptions};
+use imu_core::navigation::position::{track, TrackMethod, TrackOptions};
+use imu_core::navigation::stance_detector::{detect_stance, StanceOptions};
+use imu_core::navigation::zupt_eskf::{run as run_filter, EskfOptions};
 use imu_core::{Recording, Silent};
 
 #[path = "clock.rs"]

@@ -18,8 +18,8 @@ pub use angle_signal::{AngleSignal, Segment};
 pub use distortions::Distortions;
 pub use trajectory::{sample_trajectory, Motion, Trajectory};
 
-use crate::recording::Recording;
-use crate::rotation::small_angle_matrix;
+use crate::io::recording::Recording;
+use crate::math::rotation::small_angle_matrix;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rand::rngs::StdRng;
 use rand::SeedableRng;

@@ -7,7 +7,7 @@
 //! file as SI already (m/s^2, rad/s, uT; seconds).
 
 use super::{clip, ImportError};
-use crate::recording::{Recording, Sample};
+use crate::io::recording::{Recording, Sample};
 use nalgebra::Vector3;
 
 const FORMAT: &str = "imu_tk four-column";

@@ -10,7 +10,7 @@
 //! observation unchanged; three directions of the state are unobservable and the filter's K drifts
 //! along them. Compare results through K^T K.
 
-use crate::ekf::{Ekf, EkfError};
+use crate::math::ekf::{Ekf, EkfError};
 use crate::progress::Progress;
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 

@@ -13,14 +13,14 @@
 //! - `GyroVariant::StaticBias`: bias_g only, from the still poses (T_g = I): the quick calibration, and what
 //!   imucal reports as the gyro bias.
 
+use crate::calibration::gyro_ekf::{gyro_ekf_thesis, GyroEkfOptions};
+use crate::calibration::static_detector::{detect_static, StaticInterval, StaticOptions};
 use crate::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind, SensorModel,
 };
-use crate::gyro_ekf::{gyro_ekf_thesis, GyroEkfOptions};
-use crate::lm::{levenberg_marquardt, LeastSquares, LmOptions};
+use crate::io::recording::{Recording, RecordingError};
+use crate::math::lm::{levenberg_marquardt, LeastSquares, LmOptions};
 use crate::progress::Progress;
-use crate::recording::{Recording, RecordingError};
-use crate::static_detector::{detect_static, StaticInterval, StaticOptions};
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 
 /// Still poses the gravity variant needs: each move between poses gives two equations (a direction) for the 9

@@ -3,15 +3,15 @@
 //! track's summary (distance travelled, end-point distance from the start) and the drift budget.
 
 use crate::calibration::{CalibrationSet, SensorKind};
-use crate::drift_budget::{drift_budget, DriftBudget, DriftInputs};
-use crate::level_floor::LevelFloorOptions;
+use crate::io::recording::{Recording, RecordingError};
+use crate::math::quadrature::Rule;
+use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
+use crate::navigation::level_floor::LevelFloorOptions;
+use crate::navigation::stance_detector::{detect_stance, Detector, StanceOptions};
+use crate::navigation::thesis_pipeline::{thesis_track, RotationForm, ThesisError, ThesisOptions};
+use crate::navigation::track_metrics;
+use crate::navigation::zupt_eskf::{self, EskfNoise, EskfOptions};
 use crate::progress::Progress;
-use crate::quadrature::Rule;
-use crate::recording::{Recording, RecordingError};
-use crate::stance_detector::{detect_stance, Detector, StanceOptions};
-use crate::thesis_pipeline::{thesis_track, RotationForm, ThesisError, ThesisOptions};
-use crate::track_metrics;
-use crate::zupt_eskf::{self, EskfNoise, EskfOptions};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -101,7 +101,7 @@ impl Default for TrackOptions {
             quadrature: Rule::Trapezoid,
             rotation: RotationForm::SmallAngle,
             // 1 mg and 0.01 deg/s: what a good six-position / still-bias calibration leaves.
-            residual_acc_bias_mps2: 1e-3 * crate::strapdown::G_MPS2,
+            residual_acc_bias_mps2: 1e-3 * crate::navigation::strapdown::G_MPS2,
             residual_gyr_bias_rad_s: 0.01_f64.to_radians(),
         }
     }

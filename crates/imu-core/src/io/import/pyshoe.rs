@@ -5,7 +5,7 @@
 //! pointing down, so at rest acc_z reads about -9.8 m/s^2: the specific force points up, along -z.
 
 use super::{number, vec3, ImportError, Table};
-use crate::recording::{Recording, Sample};
+use crate::io::recording::{Recording, Sample};
 use nalgebra::Vector3;
 
 const FORMAT: &str = "PyShoe";

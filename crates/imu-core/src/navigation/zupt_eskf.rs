@@ -16,8 +16,8 @@
 //! The generic `ekf.rs` (5.3.3) works on dense dynamic matrices; this filter is fixed-size and exploits
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
-use crate::level_floor::{LevelFloor, LevelFloorOptions};
-use crate::strapdown::{self, NavState};
+use crate::navigation::level_floor::{LevelFloor, LevelFloorOptions};
+use crate::navigation::strapdown::{self, NavState};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -563,7 +563,7 @@ pub fn initial_window(stance: &[bool], n: usize) -> std::ops::Range<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::strapdown::G_MPS2;
+    use crate::navigation::strapdown::G_MPS2;
 
     /// Phi applied by blocks equals the dense I + F dt.
     #[test]

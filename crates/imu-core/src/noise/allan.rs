@@ -8,7 +8,7 @@
 //! of the samples / rate, AVAR(tau) = sum_k (theta_{k+2m} - 2 theta_{k+m} + theta_k)^2 / (2 tau^2 (N + 1 - 2m)).
 //! The white density N is in the sensor's unit per sqrt(Hz) (= unit x sqrt(s)): sigma(tau) = N / sqrt(tau).
 
-use crate::recording::Recording;
+use crate::io::recording::Recording;
 use thiserror::Error;
 
 /// MPU-9250 accelerometer noise density (datasheet), ug/sqrt(Hz).

@@ -9,7 +9,7 @@
 //! Conversions: deg/s -> rad/s, g -> m/s^2 (x 9.80665), gauss -> uT (x 100).
 
 use super::{number, vec3, ImportError, Table, DEG_TO_RAD, G0_MPS2, GAUSS_TO_UT};
-use crate::recording::{Recording, Sample};
+use crate::io::recording::{Recording, Sample};
 
 /// Sample rate of the CalInertialAndMag files, Hz.
 pub const CAL_INERTIAL_RATE_HZ: f64 = 256.0;

@@ -1,7 +1,7 @@
 //! A calibration: the sensor error model of ch. 4 (a matrix and a bias, with units) plus how it was obtained.
 //! Kept apart from the solvers that estimate it (mag_calibration, gyro_calibration, accel_calibration).
 
-use crate::recording::{Recording, RecordingError};
+use crate::io::recording::{Recording, RecordingError};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -10,7 +10,7 @@
 //!   [`read_ferraris`] converts to SI (deg/s -> rad/s).
 
 use super::{number, vec3, ImportError, Table, DEG_TO_RAD};
-use crate::recording::{Recording, Sample};
+use crate::io::recording::{Recording, Sample};
 use nalgebra::Vector3;
 use std::ops::Range;
 

@@ -11,8 +11,8 @@ pub mod motioncal;
 pub mod pyshoe;
 pub mod xio;
 
-use crate::recording::{Recording, RecordingError, Sample};
-use crate::recording_csv::{self, CsvError};
+use crate::io::recording::{Recording, RecordingError, Sample};
+use crate::io::recording_csv::{self, CsvError};
 use thiserror::Error;
 
 /// Standard gravity, m/s^2 per g (the conversion every importer of g units uses).

@@ -19,14 +19,16 @@
 //! x0 identity, 1000 particles), no polish. `Method::Improved` is gauge-fixed PSO then Levenberg-Marquardt for
 //! norm-only, and linear least squares then LM for the other two.
 
+use crate::calibration::static_detector::{
+    detect_static, distinct_poses, StaticInterval, StaticOptions,
+};
 use crate::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind, SensorModel,
 };
-use crate::lm::{levenberg_marquardt, LeastSquares, LmOptions};
+use crate::io::recording::{Recording, RecordingError};
+use crate::math::lm::{levenberg_marquardt, LeastSquares, LmOptions};
+use crate::math::pso::{pso_minimize, PsoBounds, PsoOptions};
 use crate::progress::Progress;
-use crate::pso::{pso_minimize, PsoBounds, PsoOptions};
-use crate::recording::{Recording, RecordingError};
-use crate::static_detector::{detect_static, distinct_poses, StaticInterval, StaticOptions};
 use nalgebra::{DMatrix, DVector, Matrix3, UnitQuaternion, Vector3};
 
 /// Standard gravity, m/s^2 (the default g; the local value is a parameter).
@@ -692,7 +694,7 @@ pub fn calibrate_accelerometer(
                     Some(c) => c.model,
                     None => SensorModel {
                         t: Matrix3::identity(),
-                        bias: crate::gyro_calibration::static_bias(&poses)
+                        bias: crate::calibration::gyro_calibration::static_bias(&poses)
                             .unwrap_or_else(Vector3::zeros),
                     },
                 };

@@ -10,8 +10,8 @@
 //! The thesis's ch. 7 says 1 ug is a metre off after 1414 samples, about 6 s: the arithmetic mixed
 //! samples and seconds. With 1/2 b t^2, 1 ug (9.80665e-6 m/s^2) takes sqrt(2 / b) = 452 s, and 1 mg 14.3 s.
 
-use crate::allan::NoiseReport;
-use crate::strapdown::G_MPS2;
+use crate::navigation::strapdown::G_MPS2;
+use crate::noise::allan::NoiseReport;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -42,7 +42,7 @@ impl DriftInputs {
     /// White noise from an Allan analysis (the mean of the axes' densities; absent figures count as zero),
     /// with the given residual biases.
     pub fn from_allan(report: &NoiseReport, acc_bias_mps2: f64, gyr_bias_rad_s: f64) -> Self {
-        let mean = |s: Option<&crate::allan::SensorNoise>| -> f64 {
+        let mean = |s: Option<&crate::noise::allan::SensorNoise>| -> f64 {
             s.map(|s| {
                 let v: Vec<f64> = s.axes.iter().filter_map(|a| a.white).collect();
                 if v.is_empty() {

@@ -14,10 +14,10 @@
 //! (z up). For a board that does not rotate (6.6.4) the two coincide; for one that does, only this one can
 //! match the truth. Nothing corrects the drift: that is the point (ch. 7).
 
-use crate::gram_schmidt::modified_gram_schmidt;
-use crate::quadrature::{cumulative, QuadratureError, Rule};
-use crate::rotation::{exact_frame_rotation, small_angle_matrix};
-use crate::strapdown::initial_attitude;
+use crate::math::gram_schmidt::modified_gram_schmidt;
+use crate::math::quadrature::{cumulative, QuadratureError, Rule};
+use crate::math::rotation::{exact_frame_rotation, small_angle_matrix};
+use crate::navigation::strapdown::initial_attitude;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -164,7 +164,7 @@ mod tests {
                 Vector3::new(
                     if k >= 200 { 0.2 } else { 0.0 },
                     0.0,
-                    crate::strapdown::G_MPS2,
+                    crate::navigation::strapdown::G_MPS2,
                 )
             })
             .collect();

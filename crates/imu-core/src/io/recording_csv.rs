@@ -5,7 +5,7 @@
 //! in any order; lines starting with `#` are comments. Reading is strict: an unknown column, a cell that is not
 //! a finite number or a time that does not increase is an error naming the line and the column.
 
-use crate::recording::{Recording, RecordingError, Sample};
+use crate::io::recording::{Recording, RecordingError, Sample};
 use nalgebra::Vector3;
 use thiserror::Error;
 

@@ -88,7 +88,7 @@ impl Default for StanceOptions {
             window: 5,
             sigma_a_mps2: 0.01,
             sigma_w_rad_s: 0.1_f64.to_radians(),
-            g_mps2: crate::strapdown::G_MPS2,
+            g_mps2: crate::navigation::strapdown::G_MPS2,
             // A foot at 400 Hz (x-io NGIMU) is still for as little as 0.05 s in a stride.
             min_still_s: 0.04,
         }
@@ -222,7 +222,7 @@ mod tests {
             acc.push(Vector3::new(
                 wob,
                 0.5 * wob,
-                crate::strapdown::G_MPS2 + 0.3 * wob,
+                crate::navigation::strapdown::G_MPS2 + 0.3 * wob,
             ));
             let rate = if moving {
                 3.0 * (t * 20.0).cos()

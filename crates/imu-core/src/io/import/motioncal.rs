@@ -6,7 +6,7 @@
 //! debug prints) are skipped and counted in the notes.
 
 use super::{clip, ImportError, DEG_TO_RAD, G0_MPS2};
-use crate::recording::{Recording, Sample};
+use crate::io::recording::{Recording, Sample};
 use nalgebra::Vector3;
 
 const FORMAT: &str = "MotionCal Raw: log";

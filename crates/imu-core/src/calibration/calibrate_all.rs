@@ -9,12 +9,12 @@
 //! available (the gyrometer falls back to the gravity variant, then to the bias alone, when there is no
 //! magnetometer calibration).
 
-use crate::accel_calibration::{calibrate_accelerometer, AccelOptions};
+use crate::calibration::accel_calibration::{calibrate_accelerometer, AccelOptions};
+use crate::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+use crate::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use crate::calibration::{CalibrationError, CalibrationSet, Method, SensorCalibration, SensorKind};
-use crate::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
-use crate::mag_calibration::{calibrate_magnetometer, MagOptions};
+use crate::io::recording::{Recording, RecordingError};
 use crate::progress::Progress;
-use crate::recording::{Recording, RecordingError};
 
 /// Settings of each step.
 #[derive(Debug, Clone, PartialEq, Default)]

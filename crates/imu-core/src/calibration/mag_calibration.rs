@@ -12,12 +12,12 @@
 //!   noise, noise level estimated from the data) gives K^T K = B^2 M and bias_c = centre; optionally
 //!   refined by Gauss-Newton on the geometric residual |K (m_m - b)| - B (see `MagOptions::refine`).
 
+use crate::calibration::ellipsoid_fit::{fit_als, spd_sqrt, FitError};
+use crate::calibration::mag_ekf::{calibrate_ekf, MagEkfError, MagEkfOptions};
+use crate::calibration::mag_quality::{mag_quality, MagQuality};
 use crate::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind, SensorModel,
 };
-use crate::ellipsoid_fit::{fit_als, spd_sqrt, FitError};
-use crate::mag_ekf::{calibrate_ekf, MagEkfError, MagEkfOptions};
-use crate::mag_quality::{mag_quality, MagQuality};
 use crate::progress::Progress;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use std::collections::BTreeMap;

@@ -10,9 +10,9 @@
 //! `gyro_calibration` has the consistent method.
 
 use crate::calibration::CalibrationError;
-use crate::ekf::Ekf;
+use crate::math::ekf::Ekf;
+use crate::math::rotation::small_angle_matrix;
 use crate::progress::Progress;
-use crate::rotation::small_angle_matrix;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// The settings of 6.3.2.

@@ -1,0 +1,12 @@
+//! Navigation: everything that turns samples into a track (thesis 5.2-5.5, ch. 7 and beyond). The strapdown
+//! integration and the thesis pipeline (gravity tracking, double integration), the stance detectors, the
+//! zero-velocity-aided error-state filter, level-floor resets, track metrics, the drift budget and `track()`.
+
+pub mod drift_budget;
+pub mod level_floor;
+pub mod position;
+pub mod stance_detector;
+pub mod strapdown;
+pub mod thesis_pipeline;
+pub mod track_metrics;
+pub mod zupt_eskf;
