@@ -11,6 +11,8 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { serve } from './serve.mjs';
 import { launch, inkedPixels, colouredPixels } from './browser.mjs';
+import { runCalibrateChecks } from './checks-calibrate.mjs';
+import { runAppChecks } from './checks-app.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
@@ -276,6 +278,11 @@ async function main() {
       await page.selectOption('#source-kind', 'simulated');
       return connect ? 'Connect button shown' : await page.locator('#serial-unsupported').innerText();
     });
+
+    // Further checks, one module per area: each gets the harness and a fresh page of its own where it needs one.
+    const harness = { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors };
+    await runCalibrateChecks(harness);
+    await runAppChecks(harness);
 
     await check('no uncaught error in the page', async () => {
       const serious = pageErrors.filter((e) => !/favicon/.test(e));
