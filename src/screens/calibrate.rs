@@ -495,7 +495,9 @@ pub fn CalibrateScreen() -> impl IntoView {
 
     let step_button = move |s: Step, label: &'static str, id: &'static str| {
         view! {
-            <button id=id class="step" class:current=move || step.get() == s on:click=move |_| set_step.set(s)>{label}</button>
+            <button id=id class="step" class:current=move || step.get() == s
+                aria-current=move || (step.get() == s).then_some("step")
+                on:click=move |_| set_step.set(s)>{label}</button>
         }
     };
     let motion_button = move |m: Motion, label: &'static str| {
