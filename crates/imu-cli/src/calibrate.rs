@@ -11,6 +11,7 @@ use imu_core::calibration::calibrate_all::{calibrate_all, AllOptions};
 use imu_core::calibration::calibration_file::{from_json, to_json};
 use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::mag_ekf::MagEkfStart;
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
 use imu_core::io::import::import_any;
 use imu_core::Silent;
@@ -28,6 +29,15 @@ pub enum Sensor {
 pub enum MethodArg {
     Thesis,
     Improved,
+}
+
+/// Where the thesis's magnetometer EKF starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EkfStartArg {
+    /// Inside the data: bias at the centroid, K scaled to the field (default).
+    Centroid,
+    /// 6.3.1 as printed: K = I, zero bias (diverges when the origin lies outside the data).
+    AsPrinted,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -58,6 +68,9 @@ pub struct Args {
     /// thesis (as written in Leporcq 2018) or improved (default).
     #[arg(long, value_enum, default_value = "improved")]
     pub method: MethodArg,
+    /// Thesis magnetometer EKF only: its start, centroid (default) or as-printed.
+    #[arg(long, value_enum, default_value = "centroid")]
+    pub ekf_start: EkfStartArg,
     /// Local magnetic field magnitude, uT (default: Helsinki, 52.0854, as the thesis).
     #[arg(long, default_value_t = 52.0854)]
     pub field_ut: f64,
@@ -127,6 +140,10 @@ pub fn run(args: Args) -> Result<(), String> {
     let mag_opts = MagOptions {
         method,
         field_ut: args.field_ut,
+        ekf_start: match args.ekf_start {
+            EkfStartArg::Centroid => MagEkfStart::Centroid,
+            EkfStartArg::AsPrinted => MagEkfStart::AsPrinted,
+        },
         ..Default::default()
     };
     let gyro_opts = GyroOptions {

@@ -176,3 +176,46 @@ fn bad_input_exits_non_zero_with_a_sentence() {
     assert!(err.contains("bad.json"), "{err}");
     assert!(!out.exists(), "nothing written on failure");
 }
+
+#[test]
+fn thesis_mag_ekf_says_which_start_it_used() {
+    // 6.3.1's distortion on 4000 samples (20 s at 200 Hz): enough to see both starts.
+    let mut cfg = SimConfig::preset(Scenario::Thesis631, 3);
+    cfg.duration_s = 20.0;
+    let s = simulate(&cfg).unwrap();
+    let rec = tmp("tumble-631.csv");
+    std::fs::write(&rec, write_csv(&s.recording)).unwrap();
+    let out = tmp("mag-centroid.json");
+    let (ok, stdout, stderr) = run(
+        "mag",
+        &rec,
+        &["--method", "thesis", "--out", out.to_str().unwrap()],
+    );
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("start at the data centroid"), "{stdout}");
+    let cal = from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let m = cal.magnetometer.expect("magnetometer written");
+    assert!(m.meta.method.contains("centroid"), "{}", m.meta.method);
+    assert!(
+        (m.model.bias - s.truth.distortions.mag.bias).amax() < 1.0,
+        "{}",
+        m.model.bias
+    );
+
+    let out = tmp("mag-printed.json");
+    let (ok, stdout, stderr) = run(
+        "mag",
+        &rec,
+        &[
+            "--method",
+            "thesis",
+            "--ekf-start",
+            "as-printed",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("start as printed"), "{stdout}");
+    assert!(stdout.contains("lies outside the data"), "{stdout}");
+}

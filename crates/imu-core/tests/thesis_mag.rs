@@ -2,7 +2,10 @@
 //! EKF and the improved ALS fit, and the improved fit at datasheet noise. Errors are gauge-invariant:
 //! K^T K (K = T^-1) against the truth's, relative Frobenius; bias per axis in uT.
 
-use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::mag_calibration::{
+    calibrate_magnetometer, printed_start_distance_ut, MagOptions,
+};
+use imu_core::calibration::mag_ekf::MagEkfStart;
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
 use imu_core::{Method, Silent};
 use nalgebra::{Matrix3, Vector3};
@@ -81,26 +84,64 @@ fn improved_is_five_times_tighter_at_datasheet_noise() {
 }
 
 #[test]
-fn thesis_ekf_on_6_3_1() {
+fn thesis_ekf_from_the_centroid_converges_on_6_3_1_at_20_db() {
     let (mag, t, b) = thesis_631(1, Noise::SnrDb(20.0));
-    // 30 passes here (the bench runs the thesis's 300): enough to see where the filter goes.
+    // Everything as printed (R = 1e6, Q = 1e-8 I, M0 = 1e-4 I) but the start, which lies inside the data.
     let o = MagOptions {
         method: Method::Thesis,
-        max_passes: 30,
+        max_passes: 150,
         ..MagOptions::default()
     };
     let start = Instant::now();
     let r = calibrate_magnetometer(&mag, &o, &mut Silent).expect("the EKF runs");
     let s = start.elapsed().as_secs_f64();
+    assert_eq!(r.ekf_start, Some(MagEkfStart::Centroid));
+    assert!(
+        r.calibration.meta.method.contains("centroid"),
+        "{}",
+        r.calibration.meta.method
+    );
     let m = r.calibration.model;
     let e = (ktk(&m.t) - ktk(&t)).norm() / ktk(&t).norm();
     let eb = (m.bias - b).amax();
-    let k = m.t.try_inverse().unwrap();
-    eprintln!("thesis EKF: {} passes in {s:.1} s, K^T K error {:.3} %, bias error {eb:.3} uT, K_est = {k}, bias = {}", r.passes, e * 100.0, m.bias);
-    assert!(r.passes >= 1 && r.passes <= 30);
-    assert!(m.t.iter().chain(m.bias.iter()).all(|v| v.is_finite()));
-    // Reproduction finding: with the thesis's R, Q and x0 the filter moves slowly and stays far from the
-    // truth (the thesis reports 300 passes and 2.5 % off); it must at least not run away from the data.
-    assert!(eb < 60.0, "the thesis EKF ran away: bias error {eb} uT");
-    assert!(e < 1.0, "K^T K error {e}");
+    eprintln!("thesis EKF, centroid start: {} passes in {s:.1} s, K^T K error {:.3} %, bias error {eb:.3} uT, bias = {}", r.passes, e * 100.0, m.bias);
+    assert!(e < 0.05, "K^T K error {e}");
+    assert!(eb < 0.5, "bias error {eb} uT");
+}
+
+#[test]
+fn thesis_ekf_as_printed_diverges_on_6_3_1_because_the_origin_is_outside_the_data() {
+    let (mag, t, b) = thesis_631(1, Noise::SnrDb(20.0));
+    // The reason, in numbers: the true bias is farther from the origin than the field radius, so the
+    // printed zero-bias start lies outside the data ellipsoid (also measured from the data alone).
+    assert!(b.norm() > 52.0854, "|bias| {} uT", b.norm());
+    let truth_d = (t.try_inverse().unwrap() * b).norm();
+    let d = printed_start_distance_ut(&mag, 52.0854).unwrap();
+    eprintln!("origin |K (0 - bias)|: {truth_d:.2} uT (truth), {d:.2} uT (fitted), B = 52.0854 uT");
+    assert!(
+        d > 60.0 && (d - truth_d).abs() < 1.0,
+        "origin {d} uT (truth {truth_d})"
+    );
+    let o = MagOptions {
+        method: Method::Thesis,
+        max_passes: 30,
+        ekf_start: MagEkfStart::AsPrinted,
+        ..MagOptions::default()
+    };
+    let r = calibrate_magnetometer(&mag, &o, &mut Silent).expect("the EKF runs");
+    assert_eq!(r.ekf_start, Some(MagEkfStart::AsPrinted));
+    assert!(
+        r.calibration.meta.notes.contains("outside the data"),
+        "{}",
+        r.calibration.meta.notes
+    );
+    let m = r.calibration.model;
+    let e = (ktk(&m.t) - ktk(&t)).norm() / ktk(&t).norm();
+    let eb = (m.bias - b).amax();
+    let scale = ktk(&m.t).trace() / ktk(&t).trace();
+    eprintln!("thesis EKF as printed: {} passes, K^T K error {:.3} %, bias error {eb:.3} uT, trace(K^T K) / truth {scale:.3}, bias = {}", r.passes, e * 100.0, m.bias);
+    // Diverges towards the big-sphere solution: K shrinks and the bias runs away from the truth.
+    assert!(e > 0.3, "K^T K error {e}");
+    assert!(eb > 10.0, "bias error {eb} uT");
+    assert!(scale < 0.8, "K^T K did not shrink: {scale}");
 }

@@ -4,6 +4,7 @@
 //! `Table::row` (one block per sensor); `run` returns the whole table as text.
 
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::mag_ekf::{calibrate_ekf, MagEkfOptions, MagEkfStart};
 use imu_core::simulation::{simulate, Noise, Scenario, SimConfig};
 use imu_core::{Method, Silent};
 use nalgebra::Matrix3;
@@ -114,10 +115,20 @@ fn magnetometer(table: &mut Table) {
                 11,
             ),
             (
-                "thesis EKF",
+                "thesis EKF, centroid start",
                 MagOptions {
                     method: Method::Thesis,
                     max_passes: 300,
+                    ..MagOptions::default()
+                },
+                1,
+            ),
+            (
+                "thesis EKF, start as printed",
+                MagOptions {
+                    method: Method::Thesis,
+                    max_passes: 300,
+                    ekf_start: MagEkfStart::AsPrinted,
                     ..MagOptions::default()
                 },
                 1,
@@ -155,6 +166,43 @@ fn magnetometer(table: &mut Table) {
             }
         }
     }
+}
+
+/// The thesis magnetometer EKF's speed (issue 11, part 5): exactly 300 passes over the 20000 samples of
+/// 6.3.1 at 20 dB (no early stop), the rank-one update. Target: under 1500 ms native, under 3000 ms wasm.
+fn magnetometer_ekf_speed(table: &mut Table) {
+    let mut c = SimConfig::preset(Scenario::Thesis631, 1);
+    c.noise = Noise::SnrDb(20.0);
+    let sim = simulate(&c).expect("simulates");
+    let mag = sim.recording.mag.clone().expect("mag");
+    let truth = sim.truth.distortions.mag;
+    let o = MagEkfOptions {
+        max_passes: 300,
+        tol_k: 0.0,
+        tol_bias_ut: 0.0,
+        ..MagEkfOptions::default()
+    };
+    let (ms, r) = time(1, || calibrate_ekf(&mag, &o, &mut Silent));
+    let text = match r {
+        Ok(r) => {
+            let t = r.k.try_inverse().unwrap_or_else(Matrix3::zeros);
+            let e = (ktk(&t) - ktk(&truth.t)).norm() / ktk(&truth.t).norm() * 100.0;
+            format!(
+                "K^T K {e:.3} %, bias {:.4} uT; target < 1500 ms native, < 3000 ms wasm",
+                (r.bias - truth.bias).amax()
+            )
+        }
+        Err(e) => format!("failed: {e:?}"),
+    };
+    table.row(
+        "magnetometer",
+        "thesis EKF, 300 fixed passes (speed)",
+        "6.3.1, 20 dB",
+        mag.len(),
+        300,
+        ms,
+        text,
+    );
 }
 
 /// Gyrometer rows (accel-gyro): thesis 6.3.2, 20000 samples; the magnetometer taken as calibrated (its true model).
@@ -394,6 +442,7 @@ pub fn run(clock: &str) -> String {
     let mut table = Table { rows: Vec::new() };
     simulation(&mut table);
     magnetometer(&mut table);
+    magnetometer_ekf_speed(&mut table);
     gyrometer(&mut table);
     accelerometer(&mut table);
     table.render(clock)

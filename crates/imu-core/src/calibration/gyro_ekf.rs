@@ -10,10 +10,10 @@
 //! `gyro_calibration` has the consistent method.
 
 use crate::calibration::CalibrationError;
-use crate::math::ekf::Ekf;
+use crate::math::ekf::{scalar_update, Ekf};
 use crate::math::rotation::small_angle_matrix;
 use crate::progress::Progress;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, SVector, Vector3};
 
 /// The settings of 6.3.2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,6 +70,10 @@ const S_INDEX: [(usize, usize); 9] = [
 ];
 
 /// Runs the EKF over `mag_ut` (calibrated magnetometer) and the raw gyro `gyr_rad_s`, `passes` times.
+///
+/// R = r I3 is diagonal, so the 3-vector update (Eq. 5.35-5.37) is done as three scalar updates in turn,
+/// each with the linearised innovation z_i - h_i(x[k|k-1]) - H_i (x - x[k|k-1]): the same posterior as
+/// the 3x3 form (tested to 1e-9), in O(n^2) rank-one terms per component instead of dense 12x12 products.
 pub fn gyro_ekf_thesis(
     t_s: &[f64],
     gyr_rad_s: &[Vector3<f64>],
@@ -84,18 +88,18 @@ pub fn gyro_ekf_thesis(
                 .into(),
         ));
     }
-    let mut x0 = DVector::zeros(12);
-    x0[0] = 1.0;
-    x0[1] = 1.0;
-    x0[2] = 1.0;
-    let mut f = Ekf::new(
-        x0,
+    let mut x = SVector::<f64, 12>::zeros();
+    x[0] = 1.0;
+    x[1] = 1.0;
+    x[2] = 1.0;
+    // The generic filter checks the settings; the steps run on fixed-size matrices below.
+    Ekf::new(
+        DVector::from_column_slice(x.as_slice()),
         DMatrix::identity(12, 12) * opts.m0,
         DMatrix::identity(12, 12) * opts.q,
     )
     .map_err(|e| CalibrationError::Degenerate(e.to_string()))?;
-    let r = DMatrix::identity(3, 3) * opts.r;
-    let mut h = DMatrix::zeros(3, 12);
+    let mut mm = SMatrix::<f64, 12, 12>::identity() * opts.m0;
     let mut rms = 0.0;
     let passes = opts.passes.max(1);
     for pass in 0..passes {
@@ -103,27 +107,31 @@ pub fn gyro_ekf_thesis(
         for k in 1..n {
             let dt = t_s[k] - t_s[k - 1];
             let rot = small_angle_matrix(&gyr_rad_s[k], dt);
-            f.predict(None);
-            let s = s_from_state(f.x.as_slice());
-            let b = Vector3::new(f.x[9], f.x[10], f.x[11]);
+            for i in 0..12 {
+                mm[(i, i)] += opts.q; // Steps 1-4 with A = I (Eq. 5.26).
+            }
+            let s = s_from_state(x.as_slice());
+            let b = Vector3::new(x[9], x[10], x[11]);
             let v = rot * (mag_ut[k - 1] + b);
             let hx = s * v;
-            // d h_r / d S_rc = v_c; d h / d b = S R (App. B).
-            h.fill(0.0);
-            for (col, &(rr, cc)) in S_INDEX.iter().enumerate() {
-                h[(rr, col)] = v[cc];
-            }
             let sr = s * rot;
-            for rr in 0..3 {
-                for cc in 0..3 {
-                    h[(rr, 9 + cc)] = sr[(rr, cc)];
-                }
-            }
-            let z = DVector::from_column_slice(mag_ut[k].as_slice());
-            let hxd = DVector::from_column_slice(hx.as_slice());
             sum2 += (mag_ut[k] - hx).norm_squared();
-            f.update(&z, &hxd, &h, &r)
-                .map_err(|e| CalibrationError::Degenerate(e.to_string()))?;
+            let x_pred = x;
+            for rr in 0..3 {
+                // Row rr of H: d h_r / d S_rc = v_c; d h / d b = S R (App. B).
+                let mut h = SVector::<f64, 12>::zeros();
+                for (col, &(r0, c0)) in S_INDEX.iter().enumerate() {
+                    if r0 == rr {
+                        h[col] = v[c0];
+                    }
+                }
+                for cc in 0..3 {
+                    h[9 + cc] = sr[(rr, cc)];
+                }
+                let innovation = mag_ut[k][rr] - hx[rr] - h.dot(&(x - x_pred));
+                scalar_update(&mut x, &mut mm, &h, innovation, opts.r)
+                    .map_err(|e| CalibrationError::Degenerate(e.to_string()))?;
+            }
         }
         rms = (sum2 / (3 * (n - 1)) as f64).sqrt();
         if !progress.report(
@@ -134,8 +142,8 @@ pub fn gyro_ekf_thesis(
         }
     }
     Ok(GyroEkfResult {
-        s_g: s_from_state(f.x.as_slice()),
-        bias_g: Vector3::new(f.x[9], f.x[10], f.x[11]),
+        s_g: s_from_state(x.as_slice()),
+        bias_g: Vector3::new(x[9], x[10], x[11]),
         passes,
         residual_rms: rms,
     })
@@ -146,6 +154,118 @@ mod tests {
     use super::*;
     use crate::progress::Silent;
     use nalgebra::UnitQuaternion;
+
+    /// The filter as first written: the generic dynamic EKF with the 3-vector update. Test oracle only.
+    fn gyro_ekf_dense(
+        t_s: &[f64],
+        gyr_rad_s: &[Vector3<f64>],
+        mag_ut: &[Vector3<f64>],
+        opts: &GyroEkfOptions,
+        progress: &mut dyn Progress,
+    ) -> Result<GyroEkfResult, CalibrationError> {
+        let n = t_s.len();
+        if n < 2 || gyr_rad_s.len() != n || mag_ut.len() != n {
+            return Err(CalibrationError::Degenerate(
+                "the gyrometer EKF needs at least two samples of gyrometer and magnetometer data"
+                    .into(),
+            ));
+        }
+        let mut x0 = DVector::zeros(12);
+        x0[0] = 1.0;
+        x0[1] = 1.0;
+        x0[2] = 1.0;
+        let mut f = Ekf::new(
+            x0,
+            DMatrix::identity(12, 12) * opts.m0,
+            DMatrix::identity(12, 12) * opts.q,
+        )
+        .map_err(|e| CalibrationError::Degenerate(e.to_string()))?;
+        let r = DMatrix::identity(3, 3) * opts.r;
+        let mut h = DMatrix::zeros(3, 12);
+        let mut rms = 0.0;
+        let passes = opts.passes.max(1);
+        for pass in 0..passes {
+            let mut sum2 = 0.0;
+            for k in 1..n {
+                let dt = t_s[k] - t_s[k - 1];
+                let rot = small_angle_matrix(&gyr_rad_s[k], dt);
+                f.predict(None);
+                let s = s_from_state(f.x.as_slice());
+                let b = Vector3::new(f.x[9], f.x[10], f.x[11]);
+                let v = rot * (mag_ut[k - 1] + b);
+                let hx = s * v;
+                // d h_r / d S_rc = v_c; d h / d b = S R (App. B).
+                h.fill(0.0);
+                for (col, &(rr, cc)) in S_INDEX.iter().enumerate() {
+                    h[(rr, col)] = v[cc];
+                }
+                let sr = s * rot;
+                for rr in 0..3 {
+                    for cc in 0..3 {
+                        h[(rr, 9 + cc)] = sr[(rr, cc)];
+                    }
+                }
+                let z = DVector::from_column_slice(mag_ut[k].as_slice());
+                let hxd = DVector::from_column_slice(hx.as_slice());
+                sum2 += (mag_ut[k] - hx).norm_squared();
+                f.update(&z, &hxd, &h, &r)
+                    .map_err(|e| CalibrationError::Degenerate(e.to_string()))?;
+            }
+            rms = (sum2 / (3 * (n - 1)) as f64).sqrt();
+            if !progress.report(
+                (pass + 1) as f64 / passes as f64,
+                &format!("gyrometer EKF pass {}/{}", pass + 1, passes),
+            ) {
+                return Err(CalibrationError::Cancelled);
+            }
+        }
+        Ok(GyroEkfResult {
+            s_g: s_from_state(f.x.as_slice()),
+            bias_g: Vector3::new(f.x[9], f.x[10], f.x[11]),
+            passes,
+            residual_rms: rms,
+        })
+    }
+
+    /// Sequential scalar updates equal the 3-vector update of the generic filter to 1e-9 on a short
+    /// run with a scaled, biased gyro and a noisy field (so the filter moves).
+    #[test]
+    fn sequential_scalar_updates_equal_the_dense_vector_update() {
+        let n = 600;
+        let dt = 0.005;
+        let mut q = UnitQuaternion::identity();
+        let field = Vector3::new(5.0, 20.0, -48.0);
+        let (mut t, mut g, mut m) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            let w = Vector3::new(
+                1.5 * (k as f64 * 0.01).sin(),
+                -0.8,
+                0.6 * (k as f64 * 0.03).cos(),
+            );
+            t.push(k as f64 * dt);
+            g.push(w * 1.3 + Vector3::new(0.05, -0.02, 0.01));
+            m.push(
+                q.inverse() * field
+                    + Vector3::new((k as f64).sin(), (k as f64 * 1.7).cos(), 0.3) * 0.5,
+            );
+            q *= UnitQuaternion::from_scaled_axis(w * dt);
+        }
+        let o = GyroEkfOptions {
+            passes: 2,
+            r: 1e2,
+            ..Default::default()
+        };
+        let fast = gyro_ekf_thesis(&t, &g, &m, &o, &mut Silent).unwrap();
+        let dense = gyro_ekf_dense(&t, &g, &m, &o, &mut Silent).unwrap();
+        let ds = (fast.s_g - dense.s_g).amax() / dense.s_g.amax();
+        let db = (fast.bias_g - dense.bias_g).amax() / dense.bias_g.amax();
+        assert!(ds < 1e-9 && db < 1e-9, "S_g {ds:e}, bias_g {db:e}");
+        assert!((fast.residual_rms - dense.residual_rms).abs() < 1e-9 * dense.residual_rms);
+        let moved = (dense.s_g - Matrix3::identity())
+            .amax()
+            .max(dense.bias_g.amax());
+        assert!(moved > 1e-2, "the filter moved only {moved}");
+    }
 
     /// The Jacobian used above matches central differences of h(x) = S R (m + b).
     #[test]

@@ -7,13 +7,14 @@
 //! through K^T K (or T T^T), never entry by entry.
 //!
 //! - `Method::Thesis`: the EKF of 5.15-5.17 with the Jacobian of App. A (`mag_ekf`), R = 1e6,
-//!   Q = 1e-8 I, x0 = identity / zero, passes repeated until the parameters stop changing.
+//!   Q = 1e-8 I, passes repeated until the parameters stop changing; started inside the data (centroid)
+//!   by default, or at 6.3.1's printed x0 (identity / zero) with `MagOptions::ekf_start`.
 //! - `Method::Improved`: the adjusted least-squares ellipsoid fit (`ellipsoid_fit`, consistent under
 //!   noise, noise level estimated from the data) gives K^T K = B^2 M and bias_c = centre; optionally
 //!   refined by Gauss-Newton on the geometric residual |K (m_m - b)| - B (see `MagOptions::refine`).
 
-use crate::calibration::ellipsoid_fit::{fit_als, spd_sqrt, FitError};
-use crate::calibration::mag_ekf::{calibrate_ekf, MagEkfError, MagEkfOptions};
+use crate::calibration::ellipsoid_fit::{fit_als, spd_sqrt, Ellipsoid, FitError};
+use crate::calibration::mag_ekf::{calibrate_ekf, MagEkfError, MagEkfOptions, MagEkfStart};
 use crate::calibration::mag_quality::{mag_quality, MagQuality};
 use crate::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind, SensorModel,
@@ -36,6 +37,8 @@ pub struct MagOptions {
     /// radius comes out too large by about sigma^2 / B) and measurably worsens the consistent ALS
     /// estimate (see the `calibration` bench); at datasheet noise it changes nothing that matters.
     pub refine_steps: usize,
+    /// Thesis method only: where the EKF starts (default: inside the data, the centroid).
+    pub ekf_start: MagEkfStart,
 }
 
 impl Default for MagOptions {
@@ -45,6 +48,7 @@ impl Default for MagOptions {
             field_ut: 52.0854,
             max_passes: 300,
             refine_steps: 0,
+            ekf_start: MagEkfStart::Centroid,
         }
     }
 }
@@ -57,6 +61,8 @@ pub struct MagResult {
     pub quality: MagQuality,
     /// Passes over the data the solver made.
     pub passes: usize,
+    /// Thesis method: the EKF start used (also said in `meta.method`); `None` for the improved method.
+    pub ekf_start: Option<MagEkfStart>,
 }
 
 fn fit_error(e: FitError) -> CalibrationError {
@@ -118,6 +124,24 @@ fn gauss_newton_step(
     true
 }
 
+/// Where the origin (6.3.1's printed zero-bias start) lies relative to the data, uT: |K (0 - bias_c)| on
+/// the fitted ellipsoid (K^T K = B^2 M). Above B the origin is outside the data ellipsoid.
+pub fn origin_in_field_units(ellipsoid: &Ellipsoid, field_ut: f64) -> f64 {
+    let c = ellipsoid.center;
+    field_ut * c.dot(&(ellipsoid.m * c)).max(0.0).sqrt()
+}
+
+/// `origin_in_field_units` from the samples (uT): the ALS fit, then the distance.
+pub fn printed_start_distance_ut(
+    mag_ut: &[Vector3<f64>],
+    field_ut: f64,
+) -> Result<f64, CalibrationError> {
+    Ok(origin_in_field_units(
+        &fit_als(mag_ut).map_err(fit_error)?,
+        field_ut,
+    ))
+}
+
 /// Calibrates the magnetometer from field samples (uT). Degenerate input (empty, fewer than 10 samples,
 /// non-finite values, constant data, one orientation or one rotation axis only) gives a typed error.
 pub fn calibrate_magnetometer(
@@ -142,6 +166,7 @@ pub fn calibrate_magnetometer(
     if !progress.report(0.02, "ellipsoid fit") {
         return Err(CalibrationError::Cancelled);
     }
+    let mut start_note = String::new();
     let (k, bias, passes, method_text, converged) = match opts.method {
         Method::Improved => {
             let mut k = spd_sqrt(&ellipsoid.m)
@@ -174,8 +199,15 @@ pub fn calibrate_magnetometer(
             let eo = MagEkfOptions {
                 field_ut: field,
                 max_passes: opts.max_passes,
+                start: opts.ekf_start,
                 ..MagEkfOptions::default()
             };
+            let d = origin_in_field_units(&ellipsoid, field);
+            if opts.ekf_start == MagEkfStart::AsPrinted && d > field {
+                start_note = format!(
+                    "; the printed start (zero bias) lies outside the data: |K (0 - bias_c)| = {d:.1} uT on the fitted ellipsoid, more than B = {field} uT, so the EKF slides to the degenerate big-sphere solution (use the centroid start)"
+                );
+            }
             let r = calibrate_ekf(mag_ut, &eo, progress).map_err(|e| match e {
                 MagEkfError::Cancelled => CalibrationError::Cancelled,
                 MagEkfError::Ekf(e) => CalibrationError::Degenerate(format!(
@@ -186,7 +218,10 @@ pub fn calibrate_magnetometer(
                 r.k,
                 r.bias,
                 r.passes,
-                "thesis: EKF on |m_m|^2 (Eq. 5.15-5.17, App. A), R = 1e6, Q = 1e-8 I".to_string(),
+                format!(
+                    "thesis: EKF on |m_m|^2 (Eq. 5.15-5.17, App. A), R = 1e6, Q = 1e-8 I; {}",
+                    r.start.describe()
+                ),
                 r.converged,
             )
         }
@@ -209,7 +244,7 @@ pub fn calibrate_magnetometer(
     q.insert("fit_error_pct".to_string(), quality.fit_error_pct);
     q.insert("noise_ut".to_string(), ellipsoid.noise_std);
     let notes = format!(
-        "field {field} uT; K = T^-1 is determined only up to a rotation (compare K^T K); estimated noise {:.3} uT per axis{}",
+        "field {field} uT; K = T^-1 is determined only up to a rotation (compare K^T K); estimated noise {:.3} uT per axis{}{start_note}",
         ellipsoid.noise_std,
         if converged { "" } else { "; the EKF had not stopped changing at the last pass" }
     );
@@ -225,6 +260,7 @@ pub fn calibrate_magnetometer(
         calibration: SensorCalibration::new(SensorKind::Magnetometer, model, meta),
         quality,
         passes,
+        ekf_start: (opts.method == Method::Thesis).then_some(opts.ekf_start),
     })
 }
 

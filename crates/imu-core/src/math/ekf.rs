@@ -4,7 +4,7 @@
 //! observation z[k] = h(x[k]) + n_o linearised by H = dh/dx (Eq. 5.43). The caller evaluates h(x) and H
 //! at the predicted state (steps 5 and 8) because the observation is what differs between uses.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 use thiserror::Error;
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -90,6 +90,39 @@ impl Ekf {
         self.m = m_new;
         Ok(())
     }
+}
+
+/// Steps 5-10 of 5.3.3 for one scalar observation with innovation z - h(x) and variance r: gain
+/// (Eq. 5.35), state (5.36) and the Joseph covariance (5.37) written with rank-one terms,
+/// M - k (Mh)^T - (Mh) k^T + s k k^T (s = h^T M h + r), O(n^2); kept exactly symmetric.
+pub fn scalar_update<const N: usize>(
+    x: &mut SVector<f64, N>,
+    m: &mut SMatrix<f64, N, N>,
+    h: &SVector<f64, N>,
+    innovation: f64,
+    r: f64,
+) -> Result<(), EkfError> {
+    let mh = *m * h;
+    let s = h.dot(&mh) + r;
+    if s == 0.0 || !s.is_finite() {
+        return Err(EkfError::SingularInnovation);
+    }
+    let k = mh / s;
+    let x_new = *x + k * innovation;
+    let mut m_new = *m;
+    for j in 0..N {
+        for i in 0..=j {
+            let v = m[(i, j)] - k[i] * mh[j] - mh[i] * k[j] + s * k[i] * k[j];
+            m_new[(i, j)] = v;
+            m_new[(j, i)] = v;
+        }
+    }
+    if !x_new.iter().chain(m_new.iter()).all(|v| v.is_finite()) {
+        return Err(EkfError::Diverged);
+    }
+    *x = x_new;
+    *m = m_new;
+    Ok(())
 }
 
 #[cfg(test)]
