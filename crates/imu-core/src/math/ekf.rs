@@ -93,8 +93,11 @@ impl Ekf {
 }
 
 /// Steps 5-10 of 5.3.3 for one scalar observation with innovation z - h(x) and variance r: gain
-/// (Eq. 5.35), state (5.36) and the Joseph covariance (5.37) written with rank-one terms,
-/// M - k (Mh)^T - (Mh) k^T + s k k^T (s = h^T M h + r), O(n^2); kept exactly symmetric.
+/// (Eq. 5.35), state (5.36) and the Joseph covariance (5.37) in rank-one terms, O(n^2), in place.
+/// With s = h^T M h + r and k = M h / s, (I - k h^T) M (I - k h^T)^T + r k k^T
+/// = M - k (Mh)^T - (Mh) k^T + s k k^T = M - s k k^T, since M h = s k. Each entry is
+/// M_ij - s (k_i k_j), so M stays exactly symmetric. M must be symmetric. On an error the filter has
+/// diverged and `m` is left part-updated (`x` untouched).
 pub fn scalar_update<const N: usize>(
     x: &mut SVector<f64, N>,
     m: &mut SMatrix<f64, N, N>,
@@ -109,19 +112,24 @@ pub fn scalar_update<const N: usize>(
     }
     let k = mh / s;
     let x_new = *x + k * innovation;
-    let mut m_new = *m;
+    // A sum is finite only when every term is: one check for all N^2 + N new values, summed per row
+    // (independent additions, so the loop vectorises).
+    let mut rows = [0.0; N];
+    let ka: [f64; N] = k.into();
+    let data = m.as_mut_slice();
     for j in 0..N {
-        for i in 0..=j {
-            let v = m[(i, j)] - k[i] * mh[j] - mh[i] * k[j] + s * k[i] * k[j];
-            m_new[(i, j)] = v;
-            m_new[(j, i)] = v;
+        let col = &mut data[j * N..(j + 1) * N];
+        let kj = ka[j];
+        for i in 0..N {
+            let v = col[i] - s * (ka[i] * kj);
+            col[i] = v;
+            rows[i] += v;
         }
     }
-    if !x_new.iter().chain(m_new.iter()).all(|v| v.is_finite()) {
+    if !(rows.iter().sum::<f64>() + x_new.sum()).is_finite() {
         return Err(EkfError::Diverged);
     }
     *x = x_new;
-    *m = m_new;
     Ok(())
 }
 
