@@ -8,6 +8,7 @@ mod calibrate;
 mod convert;
 mod decode;
 mod encode;
+mod reproduce;
 mod simulate;
 mod track;
 
@@ -35,6 +36,8 @@ enum Command {
     Calibrate(calibrate::Args),
     /// Track position (zero-velocity-aided filter or the thesis pipeline); summary and drift budget.
     Track(track::Args),
+    /// Thesis chapter 6 (6.3.1-6.4) reproduced entry by entry: writes the Markdown tables.
+    Reproduce(reproduce::Args),
     /// Simulate a recording with known truth (thesis 6.2-6.3): tumble, static poses, rotations, presets.
     Simulate(simulate::Args),
 }
@@ -53,6 +56,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => calibrate::run(args),
         Command::Track(args) => track::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
