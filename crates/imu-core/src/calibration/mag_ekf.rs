@@ -13,8 +13,8 @@
 //! such that |K (m_m - b0)| equals B on average; everything else as printed. `AsPrinted` keeps x0 of 6.3.1.
 //!
 //! **Speed.** The observation is scalar, so the Joseph update (Eq. 5.37) is done with rank-one terms,
-//! O(n^2) per sample: (I - k h^T) M (I - k h^T)^T + r k k^T = M - k (Mh)^T - (Mh) k^T + s k k^T with
-//! s = h^T M h + r (`math::ekf::scalar_update`; the dense form is kept as a test oracle).
+//! O(n^2) per sample: (I - k h^T) M (I - k h^T)^T + r k k^T = M - k (Mh)^T - (Mh) k^T + s k k^T = M - s k k^T
+//! with s = h^T M h + r and M h = s k (`math::ekf::scalar_update`; the dense form is kept as a test oracle).
 //!
 //! Note the problem is ill-posed: f depends on K only through K^T K, so a rotation Q K leaves every
 //! observation unchanged; three directions of the state are unobservable and the filter's K drifts
