@@ -1,7 +1,9 @@
 //! `imu-lab track REC --out track.csv [--cal cal.json] [--method thesis|zupt] [--detector shoe|...]`:
 //! position from a recording (any format `convert` reads), by the zero-velocity-aided filter (default)
 //! or the thesis pipeline, with a summary line and the drift budget. `--level-floor M` sets (0: off) the
-//! level-floor height resets of the foot mode.
+//! level-floor height resets of the foot mode. Prints the stances detected and the detector threshold the
+//! recording chose, with the reason (`--threshold` overrides it); the track is smoothed forward-backward
+//! (RTS) unless `--forward-only`.
 
 use clap::Args as ClapArgs;
 use imu_core::calibration::calibration_file::from_json;
@@ -31,12 +33,16 @@ pub struct Args {
     /// Stance detector: shoe, acc-variance or angular-rate.
     #[arg(long, default_value = "shoe")]
     pub detector: String,
-    /// Detector threshold gamma (dimensionless; default: the detector's own).
+    /// Detector threshold gamma (dimensionless), an override; default: chosen from the recording's own
+    /// detector statistic (its stance floor), printed with the reason.
     #[arg(long)]
     pub threshold: Option<f64>,
     /// Detector window, samples.
     #[arg(long)]
     pub window: Option<usize>,
+    /// The forward filter only (as a live track), no forward-backward (RTS) smoothing.
+    #[arg(long)]
+    pub forward_only: bool,
     /// Settings for a board moved by hand on a table with stops (thesis 6.6.4) instead of a foot.
     #[arg(long)]
     pub hand: bool,
@@ -72,6 +78,9 @@ pub fn options(args: &Args) -> Result<TrackOptions, String> {
             return Err("the detector window must be at least 1 sample".into());
         }
         o.window = w;
+    }
+    if args.forward_only {
+        o.smooth = false;
     }
     o.quadrature = args.quadrature.parse::<Rule>()?;
     o.rotation = if args.exact_rotation {
@@ -120,6 +129,9 @@ pub fn run(args: Args) -> Result<(), String> {
     );
     if let Some(note) = t.summary.heading_note() {
         println!("{note}");
+    }
+    if let Some(c) = &t.summary.threshold {
+        println!("stances: {} detected; {}", t.summary.stances, c.reason);
     }
     println!("{}", t.summary);
     Ok(())

@@ -58,7 +58,10 @@ fn thesis_method_on_pyshoe_drifts_by_metres() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     println!("{stdout}");
-    assert!(stdout.contains("thesis: distance travelled"), "{stdout}");
+    assert!(
+        stdout.contains("thesis (forward only): distance travelled"),
+        "{stdout}"
+    );
     let (x, y, z) = last_position(&std::fs::read_to_string(&out).unwrap());
     assert!((x * x + y * y + z * z).sqrt() > 10.0);
 }
@@ -125,4 +128,37 @@ fn level_floor_closes_the_xio_short_walk_and_can_be_turned_off() {
         .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("0 turns the floor resets off"));
+}
+
+/// The summary names the stances found and the threshold the recording chose, with its reason; an
+/// override is said to be one, and changes the stances.
+#[test]
+fn stances_and_threshold_are_printed_and_can_be_overridden() {
+    let run = |extra: &[&str], name: &str| {
+        let o = bin()
+            .arg("track")
+            .arg(fixture("pyshoe-vicon/2017-11-22-11-48-35.csv"))
+            .arg("--out")
+            .arg(tmp(name))
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    let stances = |s: &str| -> usize {
+        let at = s.find("stances: ").expect("a stances line") + "stances: ".len();
+        s[at..].split(' ').next().unwrap().parse().unwrap()
+    };
+    let auto = run(&[], "auto.csv");
+    println!("{auto}");
+    // PyShoe's labels (zv_shoe_opt) have 17 stances on this 20 s walk.
+    let n = stances(&auto);
+    assert!((16..=19).contains(&n), "{auto}");
+    assert!(auto.contains("chosen from this recording"), "{auto}");
+    assert!(auto.contains("zupt (smoothed forward-backward)"), "{auto}");
+    let over = run(&["--threshold", "300", "--forward-only"], "over.csv");
+    assert!(over.contains("given by the user (override)"), "{over}");
+    assert!(over.contains("zupt (forward only)"), "{over}");
+    assert!(stances(&over) < n, "{over}");
 }

@@ -2,9 +2,12 @@
 //! integration and the thesis pipeline (gravity tracking, double integration), the stance detectors, the
 //! zero-velocity-aided error-state filter, level-floor resets, track metrics, the drift budget and `track()`.
 
+pub mod adaptive_threshold;
 pub mod drift_budget;
 pub mod level_floor;
 pub mod position;
+pub mod pyshoe_score;
+pub mod rts_smoother;
 pub mod stance_detector;
 pub mod strapdown;
 pub mod thesis_pipeline;

@@ -5,9 +5,12 @@
 use crate::calibration::{CalibrationSet, SensorKind};
 use crate::io::recording::{Recording, RecordingError};
 use crate::math::quadrature::Rule;
+use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdChoice};
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::level_floor::LevelFloorOptions;
-use crate::navigation::stance_detector::{detect_stance, Detector, StanceOptions};
+use crate::navigation::stance_detector::{
+    detect_stance_adaptive, stance_onsets, Detector, StanceOptions,
+};
 use crate::navigation::thesis_pipeline::{thesis_track, RotationForm, ThesisError, ThesisOptions};
 use crate::navigation::track_metrics;
 use crate::navigation::zupt_eskf::{self, EskfNoise, EskfOptions};
@@ -53,8 +56,14 @@ pub struct TrackOptions {
     pub method: TrackMethod,
     /// Stance detector (used by both methods: the filter's updates, the thesis pipeline's rest period).
     pub detector: Detector,
-    /// Detector threshold gamma; `None`: the detector's default.
+    /// Detector threshold gamma (an override); `None`: chosen from the recording (`adaptive`).
     pub threshold: Option<f64>,
+    /// How the threshold is chosen from the recording when `threshold` is `None`.
+    #[serde(default)]
+    pub adaptive: AdaptiveThresholdOptions,
+    /// Rauch-Tung-Striebel forward-backward smoothing (offline tracks); false: forward filter only.
+    #[serde(default = "smooth_by_default")]
+    pub smooth: bool,
     /// Detector window, samples.
     pub window: usize,
     /// Detector noise figures: accelerometer (m/s^2) and gyrometer (rad/s) standard deviations.
@@ -82,6 +91,10 @@ pub struct TrackOptions {
     pub residual_gyr_bias_rad_s: f64,
 }
 
+fn smooth_by_default() -> bool {
+    true
+}
+
 impl Default for TrackOptions {
     fn default() -> Self {
         let s = StanceOptions::default();
@@ -89,11 +102,18 @@ impl Default for TrackOptions {
             method: TrackMethod::Zupt,
             detector: s.detector,
             threshold: None,
+            adaptive: s.adaptive,
+            smooth: true,
             window: s.window,
             detector_sigma_a_mps2: s.sigma_a_mps2,
             detector_sigma_w_rad_s: s.sigma_w_rad_s,
             min_still_s: s.min_still_s,
-            noise: EskfNoise::default(),
+            // 3 mm/s zero-velocity sigma (tighter than the filter's own 10 mm/s default): the
+            // leave-one-session-out choice over the PyShoe trials (`benches/position_cv.rs`).
+            noise: EskfNoise {
+                zero_velocity_mps: 0.003,
+                ..EskfNoise::default()
+            },
             zero_rate: false,
             gyr_bias_floor_rad_s: EskfOptions::default().init_gyr_bias_rad_s,
             magnetometer: None,
@@ -137,6 +157,7 @@ impl TrackOptions {
             sigma_a_mps2: self.detector_sigma_a_mps2,
             sigma_w_rad_s: self.detector_sigma_w_rad_s,
             min_still_s: self.min_still_s,
+            adaptive: self.adaptive,
             ..StanceOptions::default()
         }
     }
@@ -171,6 +192,15 @@ pub struct TrackSummary {
     pub duration_s: f64,
     /// Fraction of samples flagged still.
     pub stance_fraction: f64,
+    /// Number of stances (still runs) detected.
+    #[serde(default)]
+    pub stances: usize,
+    /// The detector threshold used and why (chosen from the recording, or the user's override).
+    #[serde(default)]
+    pub threshold: Option<ThresholdChoice>,
+    /// Whether the track is RTS-smoothed (forward-backward, offline) or forward-only.
+    #[serde(default)]
+    pub smoothed: bool,
     /// Magnetometer heading updates applied (0 when heading is unobservable: no clean magnetometer).
     pub heading_updates: usize,
     /// Level-floor height resets applied (0 when off or for the thesis pipeline).
@@ -195,12 +225,14 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}: distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {:.0}% still, {} heading updates, {} level-floor height resets; drift budget: {}",
+            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} stances ({:.0}% still), {} heading updates, {} level-floor height resets; drift budget: {}",
             self.method.as_str(),
+            if self.smoothed { "smoothed forward-backward" } else { "forward only" },
             self.distance_m,
             self.end_to_start_m,
             self.climb_m,
             self.duration_s,
+            self.stances,
             100.0 * self.stance_fraction,
             self.heading_updates,
             self.height_resets,
@@ -246,20 +278,21 @@ pub fn track(
     if !progress.report(0.0, "detecting still periods") {
         return Err(TrackError::Cancelled);
     }
-    let stance = detect_stance(acc, gyr, rate, &opts.stance());
+    let (stance, threshold) = detect_stance_adaptive(acc, gyr, &rec.t_s, &opts.stance());
     let init = zupt_eskf::initial_window(&stance, n);
     let use_mag = match opts.magnetometer {
         None => cal.is_some_and(|c| c.get(SensorKind::Magnetometer).is_some()),
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
-    let (position_m, velocity_mps, heading_updates, height_resets) = match opts.method {
+    let (position_m, velocity_mps, heading_updates, height_resets, smoothed) = match opts.method {
         TrackMethod::Zupt => {
             let eo = EskfOptions {
                 noise: opts.noise,
                 zero_rate: opts.zero_rate,
                 init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
                 level_floor: opts.level_floor,
+                smooth: opts.smooth,
                 ..EskfOptions::default()
             };
             let mut cancelled = false;
@@ -275,6 +308,7 @@ pub fn track(
                     o.velocity_mps,
                     o.heading_updates,
                     o.height_updates,
+                    o.smoothed,
                 ),
                 None => return Err(TrackError::Cancelled),
             }
@@ -292,7 +326,7 @@ pub fn track(
                 ..ThesisOptions::default()
             };
             let out = thesis_track(&rec.t_s, acc, gyr, init.clone(), &to)?;
-            (out.position_m, out.velocity_mps, 0, 0)
+            (out.position_m, out.velocity_mps, 0, 0, false)
         }
     };
     progress.report(1.0, "done");
@@ -310,6 +344,9 @@ pub fn track(
         climb_m: track_metrics::climb(&position_m),
         duration_s: rec.t_s[n - 1] - rec.t_s[0],
         stance_fraction: stance.iter().filter(|&&s| s).count() as f64 / n as f64,
+        stances: stance_onsets(&stance),
+        threshold: Some(threshold),
+        smoothed,
         heading_updates,
         height_resets,
         drift_budget: drift_budget(&inputs, 1.0),

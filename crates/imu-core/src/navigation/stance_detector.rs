@@ -8,6 +8,7 @@
 //!
 //! Not in the thesis: it integrates through every still period (6.6.4), which is why it drifts.
 
+use crate::navigation::adaptive_threshold::{self, AdaptiveThresholdOptions, ThresholdChoice};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -78,6 +79,9 @@ pub struct StanceOptions {
     pub g_mps2: f64,
     /// Still runs shorter than this are dropped as spurious (a foot is never still for less), s.
     pub min_still_s: f64,
+    /// How gamma is chosen from the recording when `threshold` is `None` (`detect_stance_adaptive`).
+    #[serde(default)]
+    pub adaptive: AdaptiveThresholdOptions,
 }
 
 impl Default for StanceOptions {
@@ -89,8 +93,10 @@ impl Default for StanceOptions {
             sigma_a_mps2: 0.01,
             sigma_w_rad_s: 0.1_f64.to_radians(),
             g_mps2: crate::navigation::strapdown::G_MPS2,
-            // A foot at 400 Hz (x-io NGIMU) is still for as little as 0.05 s in a stride.
-            min_still_s: 0.04,
+            // A running foot is still for as little as 0.02-0.05 s in a stride; 0.02 s is the
+            // leave-one-session-out choice over the PyShoe trials (0.02 or 0.04 s, `benches/position_cv.rs`).
+            min_still_s: 0.02,
+            adaptive: AdaptiveThresholdOptions::default(),
         }
     }
 }
@@ -163,6 +169,61 @@ pub fn detect_stance(
     still
 }
 
+/// Still flags with the threshold chosen from the recording itself (`adaptive_threshold.rs`) unless
+/// `opts.threshold` overrides it; times from `t_s` (s), so jittered timestamps are fine. Returns the flags
+/// and the threshold used, with the reason.
+pub fn detect_stance_adaptive(
+    acc_mps2: &[Vector3<f64>],
+    gyr_rad_s: &[Vector3<f64>],
+    t_s: &[f64],
+    opts: &StanceOptions,
+) -> (Vec<bool>, ThresholdChoice) {
+    let stat = test_statistic(acc_mps2, gyr_rad_s, opts);
+    let choice = match opts.threshold {
+        Some(g) => ThresholdChoice::overridden(g),
+        None => adaptive_threshold::choose(&stat, t_s, &opts.adaptive).unwrap_or_else(|| {
+            let g = opts.detector.default_threshold();
+            ThresholdChoice {
+                gamma: g,
+                source: adaptive_threshold::ThresholdSource::Adaptive,
+                floor: None,
+                reason: format!(
+                    "threshold {g:.3e}: the detector's fixed default (the recording's times or statistic had no usable value)"
+                ),
+            }
+        }),
+    };
+    let mut still: Vec<bool> = stat.iter().map(|&t| t < choice.gamma).collect();
+    let dt = median_dt(t_s);
+    let min_len = if dt > 0.0 {
+        (opts.min_still_s / dt).round().max(1.0) as usize
+    } else {
+        1
+    };
+    drop_short_runs(&mut still, min_len);
+    (still, choice)
+}
+
+/// Median sample interval of `t_s`, s (0 when there is none).
+fn median_dt(t_s: &[f64]) -> f64 {
+    let mut d: Vec<f64> = t_s
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
+    if d.is_empty() {
+        return 0.0;
+    }
+    let m = d.len() / 2;
+    *d.select_nth_unstable_by(m, f64::total_cmp).1
+}
+
+/// Number of stance onsets (a still run starting after a moving sample; a recording that starts still
+/// counts its first stance too).
+pub fn stance_onsets(flags: &[bool]) -> usize {
+    still_runs(flags).len()
+}
+
 /// Clears every run of `true` shorter than `min_len`.
 pub fn drop_short_runs(flags: &mut [bool], min_len: usize) {
     let mut i = 0;
@@ -232,8 +293,11 @@ mod tests {
             gyr.push(Vector3::new(0.0, rate, 0.0));
         }
         for det in [Detector::Shoe, Detector::AccVariance, Detector::AngularRate] {
+            // The fixed default thresholds were chosen with 0.04 s still runs (the weak acceleration
+            // variance lets 0.02 s runs through in the swing).
             let opts = StanceOptions {
                 detector: det,
+                min_still_s: 0.04,
                 ..Default::default()
             };
             let z = detect_stance(&acc, &gyr, 200.0, &opts);
@@ -249,6 +313,42 @@ mod tests {
             );
             assert!(z[420..].iter().all(|&s| s), "{det:?}: final still period");
         }
+        // The adaptive threshold (SHOE, all defaults) finds the same two still periods, from jittered times.
+        let t: Vec<f64> = (0..acc.len())
+            .map(|k| k as f64 * dt + 0.001 * ((k * 31 % 5) as f64 - 2.0) / 2.0)
+            .collect();
+        let (z, c) = detect_stance_adaptive(&acc, &gyr, &t, &StanceOptions::default());
+        assert_eq!(
+            c.source,
+            adaptive_threshold::ThresholdSource::Adaptive,
+            "{}",
+            c.reason
+        );
+        assert!(
+            z[..190].iter().filter(|&&s| s).count() >= 185,
+            "{}",
+            c.reason
+        );
+        assert!(
+            z[210..390].iter().filter(|&&s| s).count() <= 10,
+            "{}",
+            c.reason
+        );
+        assert!(z[420..].iter().all(|&s| s), "{}", c.reason);
+        assert_eq!(stance_onsets(&z), 2);
+        let (_, o) = detect_stance_adaptive(
+            &acc,
+            &gyr,
+            &t,
+            &StanceOptions {
+                threshold: Some(123.0),
+                ..Default::default()
+            },
+        );
+        assert_eq!(
+            (o.gamma, o.source),
+            (123.0, adaptive_threshold::ThresholdSource::Override)
+        );
     }
 
     #[test]

@@ -24,11 +24,11 @@ use serde::{Deserialize, Serialize};
 /// 15 x 15 covariance.
 pub type Cov15 = SMatrix<f64, 15, 15>;
 
-const P: usize = 0;
-const V: usize = 3;
-const TH: usize = 6;
-const BA: usize = 9;
-const BG: usize = 12;
+pub(crate) const P: usize = 0;
+pub(crate) const V: usize = 3;
+pub(crate) const TH: usize = 6;
+pub(crate) const BA: usize = 9;
+pub(crate) const BG: usize = 12;
 
 /// Noise figures of the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -89,6 +89,10 @@ pub struct EskfOptions {
     /// Level-floor height constraint at stances (`level_floor.rs`); `None`: off.
     #[serde(default)]
     pub level_floor: Option<LevelFloorOptions>,
+    /// Rauch-Tung-Striebel forward-backward smoothing of position and velocity (`rts_smoother.rs`), for
+    /// offline tracks; false: forward filter only (as a live track must be).
+    #[serde(default)]
+    pub smooth: bool,
 }
 
 impl Default for EskfOptions {
@@ -104,6 +108,7 @@ impl Default for EskfOptions {
             mag_norm_tolerance: 0.05,
             mag_dip_tolerance_rad: 5.0_f64.to_radians(),
             level_floor: None,
+            smooth: false,
         }
     }
 }
@@ -150,11 +155,18 @@ pub struct ZuptEskf {
     pub mag_ref: Option<MagReference>,
     /// Last world-frame specific force, m/s^2 (for the linearisation).
     f_world: Vector3<f64>,
+    /// The last prediction's linearisation (for the smoother): body -> world rotation before the step,
+    /// [f_world]x and the step, s.
+    pub(crate) last_r: M3,
+    pub(crate) last_fs: M3,
+    pub(crate) last_dt: f64,
+    /// Sum of the corrections injected into the nominal state since the last prediction (error-state order).
+    pub(crate) injected: [f64; 15],
 }
 
 /// A 3 x 3 matrix as row arrays (plain loops stay fast whatever the optimisation level, e.g. the
 /// size-optimised wasm build).
-type M3 = [[f64; 3]; 3];
+pub(crate) type M3 = [[f64; 3]; 3];
 
 fn rows(m: &nalgebra::Matrix3<f64>) -> M3 {
     [
@@ -167,7 +179,7 @@ fn rows(m: &nalgebra::Matrix3<f64>) -> M3 {
 /// x <- Phi x for one 15-vector, Phi = I + F dt of the error dynamics (dp' = dv,
 /// dv' = -[f]x dtheta - R db_a, dtheta' = -R db_g). Order matters: each block uses blocks not yet updated.
 #[inline]
-fn phi_vec(x: &mut [f64], r: &M3, fs: &M3, dt: f64) {
+pub(crate) fn phi_vec(x: &mut [f64], r: &M3, fs: &M3, dt: f64) {
     for i in 0..3 {
         x[P + i] += dt * x[V + i];
     }
@@ -188,15 +200,38 @@ fn phi_vec(x: &mut [f64], r: &M3, fs: &M3, dt: f64) {
 }
 
 /// Columns of `m` in place: m <- Phi m.
+#[cfg(test)]
 fn phi_left(m: &mut Cov15, r: &nalgebra::Matrix3<f64>, f_skew: &nalgebra::Matrix3<f64>, dt: f64) {
-    let (r, fs) = (rows(r), rows(f_skew));
+    phi_left_rows(m, &rows(r), &rows(f_skew), dt);
+}
+
+/// `phi_left` with the blocks as row arrays.
+pub(crate) fn phi_left_rows(m: &mut Cov15, r: &M3, fs: &M3, dt: f64) {
     for col in m.as_mut_slice().chunks_exact_mut(15) {
-        phi_vec(col, &r, &fs, dt);
+        phi_vec(col, r, fs, dt);
+    }
+}
+
+/// P <- Phi P Phi^T + Q dt for one prediction step (symmetric result).
+pub(crate) fn propagate_cov(p: &mut Cov15, r: &M3, fs: &M3, dt: f64, noise: &EskfNoise) {
+    phi_left_rows(p, r, fs, dt);
+    transpose15(p.as_mut_slice());
+    phi_left_rows(p, r, fs, dt);
+    let q = [
+        (V, noise.acc_mps2_per_sqrt_hz),
+        (TH, noise.gyr_rad_s_per_sqrt_hz),
+        (BA, noise.acc_bias_walk),
+        (BG, noise.gyr_bias_walk),
+    ];
+    for (at, s) in q {
+        for i in 0..3 {
+            p[(at + i, at + i)] += s * s * dt;
+        }
     }
 }
 
 /// In-place transpose of the column-major 15 x 15 storage.
-fn transpose15(d: &mut [f64]) {
+pub(crate) fn transpose15(d: &mut [f64]) {
     for c in 0..15 {
         for r in (c + 1)..15 {
             d.swap(c * 15 + r, r * 15 + c);
@@ -265,6 +300,10 @@ impl ZuptEskf {
             opts,
             mag_ref: None,
             f_world: Vector3::new(0.0, 0.0, opts.g_mps2),
+            last_r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            last_fs: [[0.0; 3]; 3],
+            last_dt: 0.0,
+            injected: [0.0; 15],
         }
     }
 
@@ -275,22 +314,13 @@ impl ZuptEskf {
         let r = *self.nav.q.to_rotation_matrix().matrix();
         self.f_world = strapdown::propagate(&mut self.nav, &f, &w, dt_s, self.opts.g_mps2);
         let fs = skew(&self.f_world);
-        // P <- Phi P Phi^T = (Phi (Phi P)^T)^T, symmetric.
-        phi_left(&mut self.p, &r, &fs, dt_s);
-        transpose15(self.p.as_mut_slice());
-        phi_left(&mut self.p, &r, &fs, dt_s);
-        let n = &self.opts.noise;
-        let q = [
-            (V, n.acc_mps2_per_sqrt_hz),
-            (TH, n.gyr_rad_s_per_sqrt_hz),
-            (BA, n.acc_bias_walk),
-            (BG, n.gyr_bias_walk),
-        ];
-        for (at, s) in q {
-            for i in 0..3 {
-                self.p[(at + i, at + i)] += s * s * dt_s;
-            }
-        }
+        self.last_r = rows(&r);
+        self.last_fs = rows(&fs);
+        self.last_dt = dt_s;
+        self.injected = [0.0; 15];
+        // P <- Phi P Phi^T + Q dt, with Phi P Phi^T = (Phi (Phi P)^T)^T, symmetric.
+        let noise = self.opts.noise;
+        propagate_cov(&mut self.p, &self.last_r, &self.last_fs, dt_s, &noise);
     }
 
     /// Kalman update for a measurement whose H selects the error-state entries `idx`:
@@ -349,6 +379,9 @@ impl ZuptEskf {
     /// Adds the estimated error to the nominal state (the error is then reset to zero).
     fn inject(&mut self, dx: &SVector<f64, 15>) {
         let v3 = |at: usize| Vector3::new(dx[at], dx[at + 1], dx[at + 2]);
+        for (acc, d) in self.injected.iter_mut().zip(dx.iter()) {
+            *acc += d;
+        }
         self.nav.p_m += v3(P);
         self.nav.v_mps += v3(V);
         self.nav.q = UnitQuaternion::from_scaled_axis(v3(TH)) * self.nav.q;
@@ -383,6 +416,8 @@ impl ZuptEskf {
     /// height comes from model errors the filter cannot see, and a coupled update pushed them into tilt
     /// and accelerometer bias, which cost up to 0.5 m of horizontal error on the x-io walks.
     pub fn reset_height(&mut self, z_m: f64, sigma_m: f64) {
+        // Not recorded in `injected`: the reset redefines the height, it is no measurement for the
+        // smoother to spread backwards (that would carry the whole false climb to the start).
         self.nav.p_m.z = z_m;
         for i in 0..15 {
             self.p[(P + 2, i)] = 0.0;
@@ -446,6 +481,8 @@ pub struct EskfTrack {
     pub height_updates: usize,
     /// Final 1-sigma position uncertainty (root of the trace of the position block), m.
     pub position_sigma_m: f64,
+    /// Whether position and velocity are RTS-smoothed (forward-backward) or the forward filter's alone.
+    pub smoothed: bool,
 }
 
 /// Runs the filter over a whole recording. `stance[k]` says sample k is still. The initial attitude is
@@ -511,11 +548,17 @@ pub fn run(
     let mut floor = opts
         .level_floor
         .map(|lf| LevelFloor::new(lf, f.nav.p_m.z, still_at_start));
+    let mut history = crate::navigation::rts_smoother::History {
+        steps: Vec::with_capacity(if opts.smooth { n } else { 0 }),
+    };
     for k in 1..n {
         if k % 4096 == 0 && !report(k) {
             return None;
         }
         let dt = t_s[k] - t_s[k - 1];
+        let p_prev = opts
+            .smooth
+            .then(|| crate::navigation::rts_smoother::pack(&f.p));
         f.predict(&acc_mps2[k], &gyr_rad_s[k], dt);
         let still = stance.get(k).copied().unwrap_or(false);
         if let Some(fl) = floor.as_mut() {
@@ -538,6 +581,30 @@ pub fn run(
         out.position_m.push(f.nav.p_m);
         out.velocity_mps.push(f.nav.v_mps);
         out.orientation.push(f.nav.q);
+        if let Some(p_prev) = p_prev {
+            history
+                .steps
+                .push(crate::navigation::rts_smoother::StepRecord {
+                    p_prev,
+                    r: f.last_r,
+                    fs: f.last_fs,
+                    dt_s: f.last_dt,
+                    u: f.injected,
+                });
+        }
+    }
+    if opts.smooth {
+        if !report(n) {
+            return None;
+        }
+        crate::navigation::rts_smoother::smooth(
+            &history,
+            &opts.noise,
+            opts.level_floor.is_none(),
+            &mut out.position_m,
+            &mut out.velocity_mps,
+        );
+        out.smoothed = true;
     }
     out.bias_a = f.bias_a;
     out.bias_g = f.bias_g;

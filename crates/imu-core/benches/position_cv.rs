@@ -1,0 +1,227 @@
+//! Leave-one-session-out cross-validation of every tuned stance/track parameter over the 16 PyShoe Vicon
+//! trials of `tests/fixtures/pyshoe-vicon` (sessions = date prefixes), scored as PyShoe scores
+//! (`navigation::pyshoe_score`: one-point alignment at 0.8 m, 2-D ARMSE), against PyShoe's per-trial
+//! optimised best (`trials.json`, thresholds tuned on each trial's own truth: an upper anchor).
+//!
+//! `cargo bench -p imu-core --bench position_cv` (release). For each held-out session the parameters are
+//! chosen on the other four sessions (lowest mean log ratio to PyShoe's best), then the held-out trials are
+//! scored with them: those out-of-sample figures are the headline. The defaults in the code must be the
+//! choice on all 16 (the table says whether they are). Also: x-io's closed loops with the code defaults.
+
+#[path = "common/pyshoe_trials.rs"]
+mod trials;
+
+use imu_core::io::import::xio;
+use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
+use imu_core::navigation::position::{track, TrackOptions};
+use imu_core::navigation::pyshoe_score::{score, PyShoeScore};
+use imu_core::navigation::stance_detector::stance_onsets;
+use imu_core::Silent;
+
+/// One candidate setting of the tuned parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Candidate {
+    quantile: f64,
+    margin_decades: f64,
+    window_s: f64,
+    min_still_s: f64,
+    /// Filter: zero-velocity pseudo-measurement sigma, m/s; accelerometer noise density, m/s^2/sqrt(Hz).
+    zero_velocity_mps: f64,
+    acc_noise: f64,
+}
+
+impl Candidate {
+    fn options(&self) -> TrackOptions {
+        let d = TrackOptions::default();
+        TrackOptions {
+            adaptive: AdaptiveThresholdOptions {
+                quantile: self.quantile,
+                margin_decades: self.margin_decades,
+                window_s: self.window_s,
+                ..d.adaptive
+            },
+            min_still_s: self.min_still_s,
+            noise: imu_core::navigation::zupt_eskf::EskfNoise {
+                zero_velocity_mps: self.zero_velocity_mps,
+                acc_mps2_per_sqrt_hz: self.acc_noise,
+                ..d.noise
+            },
+            ..d
+        }
+    }
+    fn label(&self) -> String {
+        format!(
+            "q {:.2}, margin {:.2}, window {:.1} s, min still {:.2} s, zv {:.3} m/s, acc {:.3}",
+            self.quantile,
+            self.margin_decades,
+            self.window_s,
+            self.min_still_s,
+            self.zero_velocity_mps,
+            self.acc_noise
+        )
+    }
+}
+
+struct Result1 {
+    score: PyShoeScore,
+    onsets: usize,
+    gamma: f64,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn main() {
+    let all = trials::load_all().expect("the PyShoe fixtures");
+    let mut grid = Vec::new();
+    for &quantile in &[0.75, 0.9] {
+        for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
+            for &window_s in &[1.0, 2.0] {
+                for &min_still_s in &[0.02, 0.04] {
+                    for &zero_velocity_mps in &[0.01, 0.003] {
+                        for &acc_noise in &[0.01, 0.035] {
+                            grid.push(Candidate {
+                                quantile,
+                                margin_decades,
+                                window_s,
+                                min_still_s,
+                                zero_velocity_mps,
+                                acc_noise,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let t0 = std::time::Instant::now();
+    // results[c][t]
+    let results: Vec<Vec<Result1>> = grid
+        .iter()
+        .map(|c| {
+            let o = c.options();
+            all.iter()
+                .map(|t| {
+                    let tr = track(&t.data.recording, None, &o, &mut Silent).expect("a track");
+                    Result1 {
+                        score: score(&tr.position_m, &t.data.vicon_m),
+                        onsets: tr.summary.stances,
+                        gamma: tr.summary.threshold.as_ref().map_or(f64::NAN, |c| c.gamma),
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let elapsed = t0.elapsed().as_secs_f64();
+    let ratio = |c: usize, t: usize| results[c][t].score.armse_m / all[t].info.best_error_m;
+    let cost = |c: usize, keep: &dyn Fn(usize) -> bool| {
+        let v: Vec<f64> = (0..all.len())
+            .filter(|&t| keep(t))
+            .map(|t| ratio(c, t).ln())
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let best_on = |keep: &dyn Fn(usize) -> bool| {
+        (0..grid.len())
+            .min_by(|&a, &b| cost(a, keep).total_cmp(&cost(b, keep)))
+            .expect("a grid")
+    };
+    let mut sessions: Vec<String> = all.iter().map(|t| t.session.clone()).collect();
+    sessions.dedup();
+    println!(
+        "PyShoe Vicon trials: leave-one-session-out cross-validation over {} candidate settings ({} tracks in {elapsed:.1} s)",
+        grid.len(),
+        grid.len() * all.len()
+    );
+    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | gamma |");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|");
+    let mut out_ratios = Vec::new();
+    for s in &sessions {
+        let c = best_on(&|t| &all[t].session != s);
+        for (t, tr) in all.iter().enumerate().filter(|(_, t)| &t.session == s) {
+            let r = &results[c][t];
+            let rt = ratio(c, t);
+            out_ratios.push(rt);
+            println!(
+                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {:.2e} |",
+                tr.info.trial,
+                grid[c].label(),
+                r.score.armse_m,
+                r.score.armse_least_squares_m,
+                tr.info.best_error_m,
+                rt,
+                r.onsets,
+                stance_onsets(&tr.data.zv),
+                r.gamma
+            );
+        }
+    }
+    let worst = out_ratios.iter().cloned().fold(0.0, f64::max);
+    let med = median(&mut out_ratios.clone());
+    println!(
+        "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 1.2, worst <= 3)"
+    );
+    let all_c = best_on(&|_| true);
+    let d = TrackOptions::default();
+    let code = Candidate {
+        quantile: d.adaptive.quantile,
+        margin_decades: d.adaptive.margin_decades,
+        window_s: d.adaptive.window_s,
+        min_still_s: d.min_still_s,
+        zero_velocity_mps: d.noise.zero_velocity_mps,
+        acc_noise: d.noise.acc_mps2_per_sqrt_hz,
+    };
+    println!(
+        "choice on all 16: {}; the code's defaults: {} ({})",
+        grid[all_c].label(),
+        code.label(),
+        if grid[all_c] == code {
+            "the same"
+        } else {
+            "DIFFERENT: update the defaults"
+        }
+    );
+    if let Some(ci) = grid.iter().position(|c| *c == code) {
+        let mut r: Vec<f64> = (0..all.len()).map(|t| ratio(ci, t)).collect();
+        let w = r.iter().cloned().fold(0.0, f64::max);
+        let ls: Vec<f64> = (0..all.len())
+            .map(|t| results[ci][t].score.armse_least_squares_m)
+            .collect();
+        let py: Vec<f64> = (0..all.len())
+            .map(|t| results[ci][t].score.armse_m)
+            .collect();
+        println!(
+            "code defaults in sample: median ratio {:.2}, worst {w:.2}; median ARMSE {:.4} m PyShoe-aligned, {:.4} m least squares",
+            median(&mut r),
+            median(&mut py.clone()),
+            median(&mut ls.clone())
+        );
+    }
+    // x-io's closed loops with the code defaults.
+    for (name, xio_m) in [("short_walk.csv", 0.082), ("long_walk.csv", 0.421)] {
+        let path = format!(
+            "{}/../../tests/fixtures/xio-gait/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let text = std::fs::read_to_string(&path).expect("x-io fixture");
+        let rec = xio::read_ngimu(&text).expect("NGIMU").recording;
+        let t = track(&rec, None, &TrackOptions::default(), &mut Silent).expect("a track");
+        let end = t.position_m.last().expect("samples") - t.position_m[0];
+        println!(
+            "x-io {name}: end point {:.3} m from the start (x-io {xio_m} m), {} stances, {}",
+            end.norm(),
+            t.summary.stances,
+            t.summary
+                .threshold
+                .as_ref()
+                .map_or(String::new(), |c| c.reason.clone())
+        );
+    }
+}
