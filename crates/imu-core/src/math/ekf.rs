@@ -95,9 +95,11 @@ impl Ekf {
 /// Steps 5-10 of 5.3.3 for one scalar observation with innovation z - h(x) and variance r: gain
 /// (Eq. 5.35), state (5.36) and the Joseph covariance (5.37) in rank-one terms, O(n^2), in place.
 /// With s = h^T M h + r and k = M h / s, (I - k h^T) M (I - k h^T)^T + r k k^T
-/// = M - k (Mh)^T - (Mh) k^T + s k k^T = M - s k k^T, since M h = s k. Each entry is
-/// M_ij - s (k_i k_j), so M stays exactly symmetric. M must be symmetric. On an error the filter has
-/// diverged and `m` is left part-updated (`x` untouched).
+/// = M - k (Mh)^T - (Mh) k^T + s k k^T = M - s k k^T, since M h = s k. Each entry of the upper
+/// triangle is M_ij - s (k_i k_j) and is copied to the lower one, so M stays exactly symmetric (it must
+/// be symmetric on entry). Divergence is caught on x, k and M's diagonal: for a positive
+/// semi-definite M, |M_ij| <= sqrt(M_ii M_jj), so finite diagonals bound the rest. On an error the
+/// filter has diverged and `m` is left part-updated (`x` untouched).
 pub fn scalar_update<const N: usize>(
     x: &mut SVector<f64, N>,
     m: &mut SMatrix<f64, N, N>,
@@ -112,21 +114,21 @@ pub fn scalar_update<const N: usize>(
     }
     let k = mh / s;
     let x_new = *x + k * innovation;
-    // A sum is finite only when every term is: one check for all N^2 + N new values, summed per row
-    // (independent additions, so the loop vectorises).
-    let mut rows = [0.0; N];
+    if !(k.sum() + x_new.sum()).is_finite() {
+        return Err(EkfError::Diverged);
+    }
     let ka: [f64; N] = k.into();
-    let data = m.as_mut_slice();
+    // Column-major storage: cols[j][i] is M_ij.
+    let cols = &mut m.data.0;
     for j in 0..N {
-        let col = &mut data[j * N..(j + 1) * N];
         let kj = ka[j];
-        for i in 0..N {
-            let v = col[i] - s * (ka[i] * kj);
-            col[i] = v;
-            rows[i] += v;
+        for i in 0..=j {
+            let v = cols[j][i] - s * (ka[i] * kj);
+            cols[j][i] = v;
+            cols[i][j] = v;
         }
     }
-    if !(rows.iter().sum::<f64>() + x_new.sum()).is_finite() {
+    if !(0..N).map(|i| cols[i][i]).sum::<f64>().is_finite() {
         return Err(EkfError::Diverged);
     }
     *x = x_new;
