@@ -7,7 +7,7 @@ use clap::{Args as ClapArgs, ValueEnum};
 use imu_core::calibration::accel_calibration::{
     calibrate_accelerometer, AccelOptions, Formulation,
 };
-use imu_core::calibration::calibrate_all::{calibrate_all, AllOptions};
+use imu_core::calibration::calibrate_all::{calibrate_all, AllOptions, ChainOrder};
 use imu_core::calibration::calibration_file::{from_json, to_json};
 use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
@@ -49,16 +49,24 @@ pub enum FormulationArg {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OrderArg {
+    Auto,
+    Thesis,
+    AccelFirst,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum VariantArg {
     Magnetometer,
     Gravity,
     StaticBias,
 }
 
-/// Calibrate the magnetometer, gyrometer, accelerometer, or all three in the thesis's order.
+/// Calibrate the magnetometer, gyrometer, accelerometer, or all three (accelerometer first when the still poses
+/// allow it, else in the thesis's order).
 #[derive(ClapArgs, Debug)]
 pub struct Args {
-    /// Which sensor: mag, gyro, accel or all (mag, then gyro, then accel).
+    /// Which sensor: mag, gyro, accel or all (in the order of --order).
     pub sensor: Sensor,
     /// The recording (imu-lab recording CSV, or any format `convert` reads).
     pub input: PathBuf,
@@ -89,6 +97,10 @@ pub struct Args {
     /// Seed of the accelerometer's particle swarm.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Order of `all`: auto (accelerometer first with 9 or more distinct still poses, else thesis), thesis
+    /// (fig. 5.1: mag, gyro, gyro-aided accel) or accel-first (norm-only accel, mag, gyro against gravity).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub order: OrderArg,
 }
 
 fn print_cal(c: &SensorCalibration) {
@@ -116,6 +128,13 @@ fn print_cal(c: &SensorCalibration) {
     );
     for (k, v) in &c.meta.quality {
         println!("  {k} = {v:.6}");
+    }
+    if let Some(d) = c.delay {
+        println!(
+            "  lags the gyrometer by {:.2} +- {:.2} ms (removed when the calibration is applied)",
+            d.lag_s * 1e3,
+            d.std_s * 1e3
+        );
     }
 }
 
@@ -209,9 +228,29 @@ pub fn run(args: Args) -> Result<(), String> {
                 mag: mag_opts,
                 gyro: gyro_opts,
                 accel: accel_opts,
+                order: match args.order {
+                    OrderArg::Auto => ChainOrder::Auto,
+                    OrderArg::Thesis => ChainOrder::Thesis,
+                    OrderArg::AccelFirst => ChainOrder::AccelFirst,
+                },
             };
             let r = calibrate_all(&rec, prior.as_ref(), &opts, &mut Silent)
                 .map_err(|e| fail("every", e))?;
+            println!("order: {}: {}", r.order.as_str(), r.order_reason);
+            for (name, c) in [
+                ("magnetometer", r.set.magnetometer.as_ref()),
+                ("accelerometer", r.set.accelerometer.as_ref()),
+            ] {
+                match c.and_then(|c| c.delay) {
+                    Some(d) => println!(
+                        "delay: the {name} lags the gyrometer by {:.2} +- {:.2} ms",
+                        d.lag_s * 1e3,
+                        d.std_s * 1e3
+                    ),
+                    None if c.is_some() => println!("delay: the {name}'s lag was not estimated"),
+                    None => {}
+                }
+            }
             for s in &r.steps {
                 match &s.outcome {
                     Ok(c) => print_cal(c),

@@ -1,36 +1,93 @@
-//! Calibrate all three sensors in the thesis's order (fig. 5.1): the magnetometer first, then the gyrometer
-//! using the calibrated magnetometer (5.1.3), then the accelerometer using the calibrated gyrometer (6.3.3).
+//! Calibrate all three sensors, in one of two orders:
 //!
-//! Frames: a magnetometer calibration from field norms fixes its own gauge (a symmetric K), so its calibrated
-//! frame is the body frame turned by a small rotation; the gyrometer calibrated against it, and the accelerometer
-//! calibrated gyro-aided after it, land in that same frame, so the three calibrated sensors agree with each other.
+//! - **Accelerometer first** (`ChainOrder::AccelFirst`, chosen by `Auto` when the recording holds at least
+//!   `NORM_ONLY_MIN_POSES` = 9 distinct still poses): the accelerometer from norms alone (Eq. 5.4-5.8, squared,
+//!   gauge-fixed upper-triangular T_a), which needs no other sensor and so defines the body frame; the magnetometer
+//!   from its own field norms (5.1.2); then the gyrometer against the gravity directions between successive poses
+//!   in the accelerometer's frame (as imu_tk), so T_g is relative to the accelerometer frame. With fewer than
+//!   `GRAVITY_MIN_POSES` joined poses the gyrometer is matched to the magnetometer instead (its frame then is the
+//!   magnetometer's, said in the result). Deviation from fig. 5.1, why: in the thesis order the gyrometer's own
+//!   calibration error flows into the gyro-aided accelerometer (2.5e-3 relative in T_a T_a^T against 2.3e-4
+//!   norm-only on the same 12 poses).
+//! - **Thesis order** (`ChainOrder::Thesis`, fig. 5.1; chosen by `Auto` with fewer poses): the magnetometer first,
+//!   then the gyrometer using the calibrated magnetometer (5.1.3), then the accelerometer using the calibrated
+//!   gyrometer (6.3.3). A magnetometer calibration from field norms fixes its own gauge (a symmetric K), so its
+//!   calibrated frame is the body frame turned by a small rotation; the gyrometer calibrated against it, and the
+//!   accelerometer calibrated gyro-aided after it, land in that same frame.
 //!
 //! A sensor the recording lacks is skipped; a step that fails is reported and the later steps go on with what is
 //! available (the gyrometer falls back to the gravity variant, then to the bias alone, when there is no
-//! magnetometer calibration).
+//! magnetometer calibration). The gyrometer step also estimates the lag of the magnetometer and the accelerometer
+//! behind the gyrometer (`sensor_delay`), stored with those sensors' calibrations.
 
-use crate::calibration::accel_calibration::{calibrate_accelerometer, AccelOptions};
-use crate::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
+use crate::calibration::accel_calibration::{
+    calibrate_accelerometer, AccelOptions, Formulation, DISTINCT_POSE_DEG, NORM_ONLY_MIN_POSES,
+};
+use crate::calibration::gyro_calibration::{
+    calibrate_gyrometer, estimate_delays, GyroOptions, GyroResult, GyroVariant, GRAVITY_MIN_POSES,
+};
 use crate::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use crate::calibration::static_detector::{detect_static, distinct_poses};
 use crate::calibration::{CalibrationError, CalibrationSet, Method, SensorCalibration, SensorKind};
 use crate::io::recording::{Recording, RecordingError};
 use crate::progress::Progress;
 
-/// Settings of each step.
+/// Which sensor defines the body frame, and so the order of the steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ChainOrder {
+    /// Accelerometer first when the recording has 9 or more distinct still poses (and an accelerometer and a
+    /// gyrometer), else the thesis order.
+    #[default]
+    Auto,
+    /// Fig. 5.1: magnetometer, gyrometer against it, gyro-aided accelerometer.
+    Thesis,
+    /// Accelerometer norm-only, magnetometer, gyrometer against gravity directions in the accelerometer frame.
+    AccelFirst,
+}
+
+impl ChainOrder {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ChainOrder::Auto => "auto",
+            ChainOrder::Thesis => "thesis",
+            ChainOrder::AccelFirst => "accel-first",
+        }
+    }
+}
+
+impl std::str::FromStr for ChainOrder {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "auto" => Ok(ChainOrder::Auto),
+            "thesis" => Ok(ChainOrder::Thesis),
+            "accel-first" => Ok(ChainOrder::AccelFirst),
+            other => Err(format!(
+                "unknown order '{other}': use 'auto', 'thesis' or 'accel-first'"
+            )),
+        }
+    }
+}
+
+/// Settings of each step, and the order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct AllOptions {
     pub mag: MagOptions,
     pub gyro: GyroOptions,
     pub accel: AccelOptions,
+    pub order: ChainOrder,
 }
 
 impl AllOptions {
-    /// The same method for all three steps.
+    /// The same method for all three steps; the thesis's methods run in the thesis's order.
     pub fn with_method(method: Method) -> Self {
         let mut o = AllOptions::default();
         o.mag.method = method;
         o.gyro.method = method;
         o.accel.method = method;
+        if method == Method::Thesis {
+            o.order = ChainOrder::Thesis;
+        }
         o
     }
 }
@@ -48,6 +105,10 @@ pub struct StepReport {
 pub struct AllResult {
     pub set: CalibrationSet,
     pub steps: Vec<StepReport>,
+    /// The order that ran (`Thesis` or `AccelFirst`, never `Auto`).
+    pub order: ChainOrder,
+    /// Why that order ran, in a sentence.
+    pub order_reason: String,
 }
 
 /// Maps a step's progress 0..1 into `lo..hi` of the whole job.
@@ -66,10 +127,158 @@ impl Progress for Scaled<'_> {
     }
 }
 
-/// Runs the three calibrations in the thesis's order. `prior` calibrations (e.g. from a file) are used where
-/// the recording cannot give one (a recording without magnetometer data can still use a prior magnetometer
-/// calibration for the gyrometer step). Fails only when no step succeeds (with the first step's error), or
-/// when cancelled.
+/// Which order runs on `rec`, and why (a sentence).
+fn resolve_order(rec: &Recording, opts: &AllOptions) -> (ChainOrder, String) {
+    let poses = match (rec.acc.as_deref(), rec.gyr.as_deref()) {
+        (Some(a), g) => {
+            let p = detect_static(&rec.t_s, a, g, &opts.accel.static_options);
+            distinct_poses(&p, DISTINCT_POSE_DEG)
+        }
+        (None, _) => 0,
+    };
+    match opts.order {
+        ChainOrder::Thesis => (
+            ChainOrder::Thesis,
+            "thesis order (fig. 5.1: magnetometer, gyrometer, accelerometer), as asked".into(),
+        ),
+        ChainOrder::AccelFirst => (
+            ChainOrder::AccelFirst,
+            format!("accelerometer first, as asked ({poses} distinct still poses; the norm-only form needs {NORM_ONLY_MIN_POSES})"),
+        ),
+        ChainOrder::Auto if rec.acc.is_none() || rec.gyr.is_none() => (
+            ChainOrder::Thesis,
+            "thesis order (fig. 5.1), because the recording lacks the accelerometer or the gyrometer that the accelerometer-first order starts from".into(),
+        ),
+        ChainOrder::Auto if poses >= NORM_ONLY_MIN_POSES => (
+            ChainOrder::AccelFirst,
+            format!("accelerometer first, because the recording holds {poses} distinct still poses (at least {NORM_ONLY_MIN_POSES}): the norm-only accelerometer needs no other sensor and defines the body frame, and the gyrometer is fitted to the gravity directions between the poses"),
+        ),
+        ChainOrder::Auto => (
+            ChainOrder::Thesis,
+            format!("thesis order (fig. 5.1: magnetometer, gyrometer, gyro-aided accelerometer), because the recording holds {poses} distinct still poses, fewer than the {NORM_ONLY_MIN_POSES} the norm-only accelerometer needs"),
+        ),
+    }
+}
+
+/// The magnetometer step (its own field norms; needs no other sensor).
+fn mag_step(
+    rec: &Recording,
+    opts: &AllOptions,
+    progress: &mut dyn Progress,
+    lo: f64,
+    hi: f64,
+) -> Result<SensorCalibration, CalibrationError> {
+    match rec.mag.as_deref() {
+        Some(m) => calibrate_magnetometer(
+            m,
+            &opts.mag,
+            &mut Scaled {
+                inner: progress,
+                lo,
+                hi,
+            },
+        )
+        .map(|r| r.calibration),
+        None => Err(CalibrationError::NeedSensor("magnetometer")),
+    }
+}
+
+/// The gyrometer step: the variants in `variants` tried in turn (the first that succeeds wins).
+fn gyro_step(
+    rec: &Recording,
+    set: &CalibrationSet,
+    opts: &AllOptions,
+    variants: &[GyroVariant],
+    progress: &mut dyn Progress,
+    lo: f64,
+    hi: f64,
+) -> Result<GyroResult, CalibrationError> {
+    if rec.gyr.is_none() {
+        return Err(CalibrationError::NeedSensor("gyrometer"));
+    }
+    let mut gopts = opts.gyro.clone();
+    let mut out = Err(CalibrationError::NeedSensor("magnetometer"));
+    for &v in variants {
+        gopts.variant = v;
+        out = calibrate_gyrometer(
+            rec,
+            set.magnetometer.as_ref(),
+            set.accelerometer.as_ref(),
+            &gopts,
+            &mut Scaled {
+                inner: progress,
+                lo,
+                hi,
+            },
+        );
+        if matches!(out, Ok(_) | Err(CalibrationError::Cancelled)) {
+            break;
+        }
+    }
+    out
+}
+
+/// The accelerometer step with the formulation `formulation` (or the options' one when that is not `Auto`).
+fn accel_step(
+    rec: &Recording,
+    set: &CalibrationSet,
+    opts: &AllOptions,
+    formulation: Formulation,
+    progress: &mut dyn Progress,
+    lo: f64,
+    hi: f64,
+) -> Result<SensorCalibration, CalibrationError> {
+    if rec.acc.is_none() {
+        return Err(CalibrationError::NeedSensor("accelerometer"));
+    }
+    let mut aopts = opts.accel.clone();
+    if aopts.formulation == Formulation::Auto {
+        aopts.formulation = formulation;
+    }
+    calibrate_accelerometer(
+        rec,
+        set.gyrometer.as_ref(),
+        &aopts,
+        &mut Scaled {
+            inner: progress,
+            lo,
+            hi,
+        },
+    )
+    .map(|r| r.calibration)
+}
+
+/// Records a step: a success goes into the set; a cancel stops the chain.
+fn record(
+    set: &mut CalibrationSet,
+    steps: &mut Vec<StepReport>,
+    kind: SensorKind,
+    outcome: Result<SensorCalibration, CalibrationError>,
+) -> Result<(), CalibrationError> {
+    if outcome == Err(CalibrationError::Cancelled) {
+        return Err(CalibrationError::Cancelled);
+    }
+    if let Ok(c) = &outcome {
+        set.set(c.clone());
+    }
+    steps.push(StepReport { kind, outcome });
+    Ok(())
+}
+
+/// Puts the gyrometer step's lag estimates on the magnetometer's and accelerometer's calibrations.
+fn attach_delays(set: &mut CalibrationSet, g: &GyroResult) {
+    if let (Some(m), Some(d)) = (set.magnetometer.as_mut(), g.mag_delay) {
+        m.delay = Some(d.into());
+    }
+    if let (Some(a), Some(d)) = (set.accelerometer.as_mut(), g.acc_delay) {
+        a.delay = Some(d.into());
+    }
+}
+
+/// Runs the three calibrations in the order of `opts.order` (see the module). `prior` calibrations (e.g. from a
+/// file) are used where the recording cannot give one (a recording without magnetometer data can still use a
+/// prior magnetometer calibration for the gyrometer step). Fails only when no step succeeds (with the first
+/// step's error), or when cancelled.
 pub fn calibrate_all(
     rec: &Recording,
     prior: Option<&CalibrationSet>,
@@ -81,105 +290,112 @@ pub fn calibrate_all(
     }
     let mut set = prior.cloned().unwrap_or_default();
     let mut steps = Vec::new();
+    let (mut order, mut order_reason) = resolve_order(rec, opts);
 
-    // 1. Magnetometer.
-    let mag = match rec.mag.as_deref() {
-        Some(m) => calibrate_magnetometer(
-            m,
-            &opts.mag,
-            &mut Scaled {
-                inner: progress,
-                lo: 0.0,
-                hi: 0.4,
-            },
-        )
-        .map(|r| r.calibration),
-        None => Err(CalibrationError::NeedSensor("magnetometer")),
-    };
-    if mag == Err(CalibrationError::Cancelled) {
-        return Err(CalibrationError::Cancelled);
+    if order == ChainOrder::AccelFirst {
+        // 1. Accelerometer from norms alone: it needs no other sensor.
+        let acc = accel_step(
+            rec,
+            &CalibrationSet::default(),
+            opts,
+            Formulation::NormOnly,
+            progress,
+            0.0,
+            0.3,
+        );
+        if acc.is_err() && opts.order == ChainOrder::Auto {
+            if acc == Err(CalibrationError::Cancelled) {
+                return Err(CalibrationError::Cancelled);
+            }
+            order = ChainOrder::Thesis;
+            order_reason = format!(
+                "thesis order (fig. 5.1), because the accelerometer-first order's norm-only accelerometer failed ({})",
+                acc.as_ref().err().map(|e| e.to_string()).unwrap_or_default()
+            );
+        } else {
+            record(&mut set, &mut steps, SensorKind::Accelerometer, acc)?;
+            // 2. Magnetometer from its own norms.
+            let mag = mag_step(rec, opts, progress, 0.3, 0.6);
+            record(&mut set, &mut steps, SensorKind::Magnetometer, mag)?;
+            // 3. Gyrometer in the accelerometer's frame (gravity between poses), else against the magnetometer.
+            let mut variants = vec![GyroVariant::Gravity];
+            if set.magnetometer.is_some() && rec.mag.is_some() {
+                variants.push(GyroVariant::Magnetometer);
+            }
+            variants.push(GyroVariant::StaticBias);
+            let gyro = gyro_step(rec, &set, opts, &variants, progress, 0.6, 1.0);
+            if let Ok(g) = &gyro {
+                attach_delays(&mut set, g);
+                let frame = if g.calibration.meta.method.contains("gravity") {
+                    "T_g is relative to the accelerometer frame".to_string()
+                } else {
+                    format!(
+                        "the gyrometer could not use gravity (fewer than {GRAVITY_MIN_POSES} joined poses), so T_g is relative to the magnetometer frame"
+                    )
+                };
+                order_reason = format!("{order_reason}; {frame}");
+            }
+            record(
+                &mut set,
+                &mut steps,
+                SensorKind::Gyrometer,
+                gyro.map(|r| r.calibration),
+            )?;
+        }
     }
-    if let Ok(c) = &mag {
-        set.set(c.clone());
-    }
-    steps.push(StepReport {
-        kind: SensorKind::Magnetometer,
-        outcome: mag,
-    });
 
-    // 2. Gyrometer, with the magnetometer calibration when there is one.
-    let gyro = if rec.gyr.is_none() {
-        Err(CalibrationError::NeedSensor("gyrometer"))
-    } else {
-        let mag_cal = set.magnetometer.clone();
-        let acc_cal = set.accelerometer.clone();
-        let mut gopts = opts.gyro.clone();
-        let variants: Vec<GyroVariant> = if gopts.method == Method::Thesis {
-            vec![gopts.variant]
-        } else if mag_cal.is_some() && rec.mag.is_some() {
-            vec![gopts.variant, GyroVariant::Gravity, GyroVariant::StaticBias]
+    if order == ChainOrder::Thesis {
+        // 1. Magnetometer.
+        let mag = mag_step(rec, opts, progress, 0.0, 0.4);
+        record(&mut set, &mut steps, SensorKind::Magnetometer, mag)?;
+        // 2. Gyrometer, with the magnetometer calibration when there is one.
+        let variants: Vec<GyroVariant> = if opts.gyro.method == Method::Thesis {
+            vec![opts.gyro.variant]
+        } else if set.magnetometer.is_some() && rec.mag.is_some() {
+            vec![
+                opts.gyro.variant,
+                GyroVariant::Gravity,
+                GyroVariant::StaticBias,
+            ]
         } else {
             vec![GyroVariant::Gravity, GyroVariant::StaticBias]
         };
-        let mut out = Err(CalibrationError::NeedSensor("magnetometer"));
-        for v in variants {
-            gopts.variant = v;
-            out = calibrate_gyrometer(
-                rec,
-                mag_cal.as_ref(),
-                acc_cal.as_ref(),
-                &gopts,
-                &mut Scaled {
-                    inner: progress,
-                    lo: 0.4,
-                    hi: 0.7,
-                },
-            )
-            .map(|r| r.calibration);
-            if matches!(out, Ok(_) | Err(CalibrationError::Cancelled)) {
-                break;
+        let gyro = gyro_step(rec, &set, opts, &variants, progress, 0.4, 0.7);
+        let delays = gyro.as_ref().ok().cloned();
+        record(
+            &mut set,
+            &mut steps,
+            SensorKind::Gyrometer,
+            gyro.map(|r| r.calibration),
+        )?;
+        // 3. Accelerometer, with the gyrometer calibration (gyro-aided when the poses are linked).
+        let acc = accel_step(rec, &set, opts, Formulation::Auto, progress, 0.7, 1.0);
+        record(&mut set, &mut steps, SensorKind::Accelerometer, acc)?;
+        if let Some(mut g) = delays {
+            // The accelerometer was calibrated after the gyrometer: its lag is estimated now.
+            if let (None, Some(d)) = (g.acc_delay, opts.gyro.delay.as_ref()) {
+                if opts.gyro.method == Method::Improved {
+                    g.acc_delay = estimate_delays(
+                        rec,
+                        &g.calibration.model,
+                        set.magnetometer.as_ref(),
+                        set.accelerometer.as_ref(),
+                        d,
+                    )
+                    .1
+                    .ok();
+                }
             }
+            attach_delays(&mut set, &g);
         }
-        out
-    };
-    if gyro == Err(CalibrationError::Cancelled) {
-        return Err(CalibrationError::Cancelled);
     }
-    if let Ok(c) = &gyro {
-        set.set(c.clone());
-    }
-    steps.push(StepReport {
-        kind: SensorKind::Gyrometer,
-        outcome: gyro,
-    });
 
-    // 3. Accelerometer, with the gyrometer calibration (gyro-aided when the poses are linked).
-    let acc = if rec.acc.is_none() {
-        Err(CalibrationError::NeedSensor("accelerometer"))
-    } else {
-        calibrate_accelerometer(
-            rec,
-            set.gyrometer.as_ref(),
-            &opts.accel,
-            &mut Scaled {
-                inner: progress,
-                lo: 0.7,
-                hi: 1.0,
-            },
-        )
-        .map(|r| r.calibration)
-    };
-    if acc == Err(CalibrationError::Cancelled) {
-        return Err(CalibrationError::Cancelled);
+    // The steps report the calibrations as they ended in the set (with the delays attached).
+    for s in steps.iter_mut() {
+        if let (Ok(c), Some(final_cal)) = (&mut s.outcome, set.get(s.kind)) {
+            *c = final_cal.clone();
+        }
     }
-    if let Ok(c) = &acc {
-        set.set(c.clone());
-    }
-    steps.push(StepReport {
-        kind: SensorKind::Accelerometer,
-        outcome: acc,
-    });
-
     if steps.iter().all(|s| s.outcome.is_err()) {
         let first = steps
             .iter()
@@ -191,14 +407,121 @@ pub fn calibrate_all(
             .unwrap_or(CalibrationError::NeedSensor("sensor"));
         return Err(first);
     }
-    Ok(AllResult { set, steps })
+    Ok(AllResult {
+        set,
+        steps,
+        order,
+        order_reason,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::progress::Silent;
-    use crate::simulation::{simulate, Noise, Scenario, SimConfig};
+    use crate::simulation::{simulate, Distortions, Noise, Scenario, SimConfig};
+    use nalgebra::Matrix3;
+
+    /// ||T T^T - T0 T0^T|| / ||T0 T0^T|| (Frobenius): the part of T_a that norms can see.
+    fn ttt_rel(t: &Matrix3<f64>, t0: &Matrix3<f64>) -> f64 {
+        (t * t.transpose() - t0 * t0.transpose()).norm() / (t0 * t0.transpose()).norm()
+    }
+
+    /// Every sensor distorted (`Distortions::thesis`), datasheet noise, 200 Hz, 12 still poses, the magnetometer
+    /// 15 ms and the accelerometer 7 ms late. Auto runs accelerometer first; the thesis order on the same
+    /// recordings for comparison.
+    ///
+    /// Bound on T_g (max entry, in the accelerometer frame), from the error budget of the gravity fit: each leg's
+    /// end directions carry the pose means' noise (0.042 m/s^2 / sqrt(~700) = 1.6e-4 rad) and the accelerometer
+    /// calibration's (T T^T within 5e-4), the gyro's angle random walk over a 6 s leg is 0.01 deg/s/sqrt(Hz) x
+    /// sqrt(6 s) = 4.3e-4 rad; about 7e-4 rad per leg on turns of 1-2 rad, 22 equations for 9 unknowns: about
+    /// 1e-3 on T_g. Held to 3e-3. bias_g: the still means of 12 x ~700 samples of 0.0025 rad/s noise, 3e-5 rad/s;
+    /// held to 2e-4 rad/s.
+    #[test]
+    fn twelve_poses_run_accelerometer_first_and_recover_the_lags() {
+        let mut first = Vec::new();
+        let mut thesis = Vec::new();
+        for seed in 1..=3 {
+            let mut cfg = SimConfig::preset(Scenario::StaticPoses { n: 12 }, seed);
+            cfg.distortions = Distortions::thesis();
+            cfg.noise = Noise::Datasheet;
+            cfg.mag_lag_s = 0.015;
+            cfg.acc_lag_s = 0.007;
+            let sim = simulate(&cfg).unwrap();
+            let d = &sim.truth.distortions;
+            let r =
+                calibrate_all(&sim.recording, None, &AllOptions::default(), &mut Silent).unwrap();
+            assert_eq!(r.order, ChainOrder::AccelFirst, "{}", r.order_reason);
+            assert!(
+                r.order_reason.contains("12 distinct still poses")
+                    && r.order_reason
+                        .contains("relative to the accelerometer frame"),
+                "{}",
+                r.order_reason
+            );
+            assert_eq!(
+                r.steps.iter().map(|s| s.kind).collect::<Vec<_>>(),
+                [
+                    SensorKind::Accelerometer,
+                    SensorKind::Magnetometer,
+                    SensorKind::Gyrometer
+                ]
+            );
+            let a = r.set.accelerometer.as_ref().unwrap();
+            let g = r.set.gyrometer.as_ref().unwrap();
+            let m = r.set.magnetometer.as_ref().unwrap();
+            let rel = ttt_rel(&a.model.t, &d.acc.t);
+            // The accelerometer's frame: the body turned by Q = T_a,est^-1 T_a (a rotation), and T_g,est Q = T_g.
+            let q = a.model.t.try_inverse().unwrap() * d.acc.t;
+            assert!((q.transpose() * q - Matrix3::identity()).abs().max() < 2e-3);
+            let tg = (g.model.t * q - d.gyr.t).abs().max();
+            let bg = (g.model.bias - d.gyr.bias).abs().max();
+            let (ml, al) = (m.delay.unwrap(), a.delay.unwrap());
+            println!(
+                "seed {seed}: accel first: T_a T_a^T rel {rel:.2e}, T_g {tg:.2e}, bias_g {bg:.2e} rad/s, mag lag {:.2} +- {:.2} ms, acc lag {:.2} +- {:.2} ms",
+                ml.lag_s * 1e3, ml.std_s * 1e3, al.lag_s * 1e3, al.std_s * 1e3
+            );
+            assert!(rel < 1e-3, "T_a T_a^T relative error {rel}");
+            assert!(tg < 3e-3 && bg < 2e-4, "T_g {tg}, bias_g {bg}");
+            assert!((ml.lag_s - 0.015).abs() < 1e-3, "{ml:?}");
+            assert!((al.lag_s - 0.007).abs() < 1e-3, "{al:?}");
+            assert!(ml.std_s > 0.0 && ml.std_s < 2e-3 && al.std_s < 2e-3);
+            first.push(rel);
+
+            let opts = AllOptions {
+                order: ChainOrder::Thesis,
+                ..Default::default()
+            };
+            let t = calibrate_all(&sim.recording, None, &opts, &mut Silent).unwrap();
+            assert_eq!(t.order, ChainOrder::Thesis);
+            assert_eq!(t.steps[0].kind, SensorKind::Magnetometer);
+            let rel_t = ttt_rel(&t.set.accelerometer.as_ref().unwrap().model.t, &d.acc.t);
+            println!("seed {seed}: thesis order: T_a T_a^T rel {rel_t:.2e}");
+            thesis.push(rel_t);
+        }
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        assert!(
+            mean(&first) < mean(&thesis),
+            "accelerometer first {first:?} vs thesis order {thesis:?}"
+        );
+    }
+
+    /// Six poses are too few for the norm-only accelerometer: Auto keeps the thesis order and says why.
+    #[test]
+    fn six_poses_keep_the_thesis_order() {
+        let mut cfg = SimConfig::preset(Scenario::StaticPoses { n: 6 }, 2);
+        cfg.noise = Noise::Datasheet;
+        let sim = simulate(&cfg).unwrap();
+        let r = calibrate_all(&sim.recording, None, &AllOptions::default(), &mut Silent).unwrap();
+        assert_eq!(r.order, ChainOrder::Thesis);
+        assert!(
+            r.order_reason
+                .contains("6 distinct still poses, fewer than the 9"),
+            "{}",
+            r.order_reason
+        );
+        assert_eq!(r.steps[0].kind, SensorKind::Magnetometer);
+    }
 
     /// The thesis's chain on its 6.3.2 rotations: the estimated magnetometer calibration feeds the gyrometer.
     #[test]
@@ -212,6 +535,7 @@ mod tests {
             true
         };
         let r = calibrate_all(&sim.recording, None, &AllOptions::default(), &mut p).unwrap();
+        assert_eq!(r.order, ChainOrder::Thesis, "{}", r.order_reason);
         assert_eq!(r.steps.len(), 3);
         assert_eq!(r.steps[0].kind, SensorKind::Magnetometer);
         let g = r.set.gyrometer.as_ref().expect("gyrometer calibrated");

@@ -1,14 +1,15 @@
 //! The calibration file users share (docs/calibration-format.md): JSON with a `version` and one object per
 //! sensor holding T (3x3, list of rows) and bias (3) in the convention measured = T . true + bias
-//! (Eq. 4.13, 4.20, 4.26), in SI units (m/s^2, rad/s, uT), plus how the calibration was obtained.
+//! (Eq. 4.13, 4.20, 4.26), in SI units (m/s^2, rad/s, uT), plus how the calibration was obtained, and optionally
+//! (magnetometer, accelerometer) the sensor's lag behind the gyrometer (`delay_s`, `delay_std_s`, thesis 6.6).
 //!
 //! Reading validates everything and rejects a bad file with a sentence naming the place:
 //! size (at most 1 MB, checked before parsing), JSON syntax, version, dimensions, finite numbers, units,
-//! invertible T. Unknown fields are rejected (a misspelt `bais` must not silently drop a bias) except names
+//! invertible T, a plausible delay. Unknown fields are rejected (a misspelt `bais` must not silently drop a bias) except names
 //! starting with `x-`, which are free for extensions and ignored; `quality` is a free map of numbers.
 
 use crate::calibration::{
-    CalibrationMeta, CalibrationSet, SensorCalibration, SensorKind, SensorModel,
+    CalibrationMeta, CalibrationSet, SensorCalibration, SensorDelay, SensorKind, SensorModel,
 };
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
@@ -29,9 +30,21 @@ const TOP_FIELDS: [&str; 6] = [
     "gyrometer",
     "magnetometer",
 ];
-const SENSOR_FIELDS: [&str; 9] = [
-    "T", "bias", "unit", "method", "samples", "passes", "quality", "date", "notes",
+const SENSOR_FIELDS: [&str; 11] = [
+    "T",
+    "bias",
+    "unit",
+    "method",
+    "samples",
+    "passes",
+    "quality",
+    "date",
+    "notes",
+    "delay_s",
+    "delay_std_s",
 ];
+/// Largest lag a file may hold, s (a lag of seconds means the streams do not belong together).
+pub const MAX_DELAY_S: f64 = 1.0;
 
 /// What is wrong with a calibration file, and where.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -84,6 +97,12 @@ pub enum CalibrationFileError {
     },
     #[error("the file has no accelerometer, gyrometer or magnetometer calibration: calibrate a sensor first")]
     NoSensor,
+    #[error("{path} is {found}; {hint}")]
+    BadDelay {
+        path: String,
+        found: String,
+        hint: &'static str,
+    },
 }
 
 #[derive(Serialize)]
@@ -98,6 +117,12 @@ struct SensorOut<'a> {
     quality: &'a BTreeMap<String, f64>,
     date: &'a str,
     notes: &'a str,
+    /// Lag behind the gyrometer, s (optional; magnetometer and accelerometer).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    delay_s: Option<f64>,
+    /// Its standard deviation, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    delay_std_s: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -129,6 +154,8 @@ fn sensor_out(kind: SensorKind, c: &SensorCalibration) -> SensorOut<'_> {
         quality: &c.meta.quality,
         date: &c.meta.date,
         notes: &c.meta.notes,
+        delay_s: c.delay.map(|d| d.lag_s),
+        delay_std_s: c.delay.map(|d| d.std_s),
     }
 }
 
@@ -433,7 +460,59 @@ fn sensor(kind: SensorKind, v: &Value) -> Result<SensorCalibration, CalibrationF
         date: opt_string(obj, "date", &format!("{name}.date"))?,
         notes: opt_string(obj, "notes", &format!("{name}.notes"))?,
     };
-    Ok(SensorCalibration::new(kind, model, meta))
+    let mut cal = SensorCalibration::new(kind, model, meta);
+    cal.delay = delay(kind, obj)?;
+    Ok(cal)
+}
+
+/// The optional lag behind the gyrometer (`delay_s`, `delay_std_s`), checked.
+fn delay(
+    kind: SensorKind,
+    obj: &Map<String, Value>,
+) -> Result<Option<SensorDelay>, CalibrationFileError> {
+    let name = kind.name();
+    let get = |key: &str| -> Result<Option<f64>, CalibrationFileError> {
+        match obj.get(key) {
+            None | Some(Value::Null) => Ok(None),
+            Some(v) => finite(v, format!("{name}.{key}")).map(Some),
+        }
+    };
+    let (lag, std) = (get("delay_s")?, get("delay_std_s")?);
+    let Some(lag) = lag else {
+        if std.is_some() {
+            return Err(CalibrationFileError::Missing {
+                path: format!("{name}.delay_s"),
+                hint: "delay_std_s is the uncertainty of delay_s: write both or neither",
+            });
+        }
+        return Ok(None);
+    };
+    if kind == SensorKind::Gyrometer {
+        return Err(CalibrationFileError::BadDelay {
+            path: format!("{name}.delay_s"),
+            found: format!("{lag}"),
+            hint: "delays are measured against the gyrometer, so only the magnetometer and accelerometer carry one: remove it",
+        });
+    }
+    if lag.abs() > MAX_DELAY_S {
+        return Err(CalibrationFileError::BadDelay {
+            path: format!("{name}.delay_s"),
+            found: format!("{lag} s"),
+            hint: "a lag is at most 1 s either way (it is in seconds, not milliseconds)",
+        });
+    }
+    let std = std.unwrap_or(0.0);
+    if std < 0.0 {
+        return Err(CalibrationFileError::BadDelay {
+            path: format!("{name}.delay_std_s"),
+            found: format!("{std}"),
+            hint: "a standard deviation is 0 or more",
+        });
+    }
+    Ok(Some(SensorDelay {
+        lag_s: lag,
+        std_s: std,
+    }))
 }
 
 #[cfg(test)]
@@ -486,6 +565,51 @@ mod tests {
         );
         assert_eq!(from_json(&text).unwrap(), s);
         assert_eq!(from_bytes(text.as_bytes()).unwrap(), s);
+    }
+
+    #[test]
+    fn delay_round_trips_and_old_files_still_load() {
+        let mut s = set();
+        if let Some(m) = s.magnetometer.as_mut() {
+            m.delay = Some(SensorDelay {
+                lag_s: 0.0153,
+                std_s: 0.00041,
+            });
+        }
+        let text = to_json(&s);
+        assert!(text.contains("\"delay_s\": 0.0153") && text.contains("\"delay_std_s\": 0.00041"));
+        assert_eq!(from_json(&text).unwrap(), s);
+        // A file without the field (every file before it) loads with no delay.
+        let old = from_json(&mag_file(I, "[0,0,0]", "\"uT\"")).unwrap();
+        assert_eq!(old.magnetometer.unwrap().delay, None);
+        let with = |extra: &str| from_json(&mag_file(I, "[0,0,0]", &format!("\"uT\", {extra}")));
+        let d = with("\"delay_s\": -0.002")
+            .unwrap()
+            .magnetometer
+            .unwrap()
+            .delay
+            .unwrap();
+        assert_eq!((d.lag_s, d.std_s), (-0.002, 0.0));
+        let e = with("\"delay_s\": 15").unwrap_err();
+        assert!(e.to_string().contains("seconds, not milliseconds"), "{e}");
+        let e = with("\"delay_std_s\": 0.001").unwrap_err();
+        assert!(
+            e.to_string().starts_with("magnetometer.delay_s is missing"),
+            "{e}"
+        );
+        let e = with("\"delay_s\": 0.01, \"delay_std_s\": -1").unwrap_err();
+        assert!(e.to_string().contains("0 or more"), "{e}");
+        let e = with("\"delay_s\": \"x\"").unwrap_err();
+        assert!(
+            e.to_string().contains("magnetometer.delay_s is the string"),
+            "{e}"
+        );
+        let gyro = r#"{"version":1,"gyrometer":{"T":[[1,0,0],[0,1,0],[0,0,1]],"bias":[0,0,0],"unit":"rad/s","delay_s":0.01}}"#;
+        let e = from_json(gyro).unwrap_err();
+        assert!(
+            e.to_string().contains("measured against the gyrometer"),
+            "{e}"
+        );
     }
 
     #[test]

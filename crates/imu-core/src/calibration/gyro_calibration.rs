@@ -14,6 +14,7 @@
 //!   imucal reports as the gyro bias.
 
 use crate::calibration::gyro_ekf::{gyro_ekf_thesis, GyroEkfOptions};
+use crate::calibration::sensor_delay::{estimate_lag, remove_lag, DelayEstimate, DelayOptions};
 use crate::calibration::static_detector::{detect_static, StaticInterval, StaticOptions};
 use crate::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind, SensorModel,
@@ -63,6 +64,9 @@ pub struct GyroOptions {
     pub ekf: GyroEkfOptions,
     /// How still poses are found (bias and gravity variant).
     pub static_options: StaticOptions,
+    /// The lag of the magnetometer and accelerometer behind the gyrometer (`sensor_delay`), estimated after the
+    /// improved fits when `Some`; the magnetometer variant is fitted again with the lag removed.
+    pub delay: Option<DelayOptions>,
 }
 
 impl Default for GyroOptions {
@@ -74,6 +78,7 @@ impl Default for GyroOptions {
             max_iterations: 50,
             ekf: GyroEkfOptions::default(),
             static_options: StaticOptions::default(),
+            delay: Some(DelayOptions::default()),
         }
     }
 }
@@ -85,6 +90,10 @@ pub struct GyroResult {
     pub calibration: SensorCalibration,
     pub residual_rms: f64,
     pub passes: usize,
+    /// Lag of the calibrated magnetometer behind this calibrated gyrometer, when estimated.
+    pub mag_delay: Option<DelayEstimate>,
+    /// Lag of the calibrated accelerometer behind this calibrated gyrometer, when estimated.
+    pub acc_delay: Option<DelayEstimate>,
 }
 
 /// Parameters p = [K row-major (9), bias_g (3)] with K = T_g^-1.
@@ -310,6 +319,8 @@ fn finish(
         calibration: SensorCalibration::new(SensorKind::Gyrometer, model, me),
         residual_rms: rms,
         passes: fit.passes,
+        mag_delay: None,
+        acc_delay: None,
     })
 }
 
@@ -332,9 +343,107 @@ pub fn static_bias(poses: &[StaticInterval]) -> Option<Vector3<f64>> {
     )
 }
 
+/// The lags of the magnetometer and the accelerometer behind the gyrometer calibrated by `gyro` (each stream
+/// corrected by its calibration; a stream without one, or that does not turn, gives `Err` with the reason).
+pub fn estimate_delays(
+    rec: &Recording,
+    gyro: &SensorModel,
+    mag: Option<&SensorCalibration>,
+    acc: Option<&SensorCalibration>,
+    opts: &DelayOptions,
+) -> (
+    Result<DelayEstimate, CalibrationError>,
+    Result<DelayEstimate, CalibrationError>,
+) {
+    let Some(gyr) = rec.gyr.as_deref() else {
+        let e = CalibrationError::NeedSensor("gyrometer");
+        return (Err(e.clone()), Err(e));
+    };
+    let w = gyro.correct_all(gyr);
+    let one =
+        |col: Option<&[Vector3<f64>]>, cal: Option<&SensorCalibration>, name: &'static str| {
+            let col = col.ok_or(CalibrationError::NeedSensor(name))?;
+            let cal = cal.ok_or_else(|| {
+                CalibrationError::Degenerate(format!(
+                    "the {name} has no calibration yet, and its raw bias would hide the lag"
+                ))
+            })?;
+            estimate_lag(&rec.t_s, &w, &cal.model.correct_all(col), opts)
+        };
+    (
+        one(rec.mag.as_deref(), mag, "magnetometer"),
+        one(rec.acc.as_deref(), acc, "accelerometer"),
+    )
+}
+
+/// Writes a lag estimate (or why there is none) into a result's quality map and notes.
+fn note_delay(r: &mut GyroResult, name: &str, d: &Result<DelayEstimate, CalibrationError>) {
+    let me = &mut r.calibration.meta;
+    match d {
+        Ok(d) => {
+            me.quality.insert(format!("{name}_lag_ms"), d.lag_s * 1e3);
+            me.quality
+                .insert(format!("{name}_lag_std_ms"), d.std_s * 1e3);
+            me.notes.push_str(&format!(
+                "; {name} lags the gyrometer by {:.2} +- {:.2} ms",
+                d.lag_s * 1e3,
+                d.std_s * 1e3
+            ));
+        }
+        Err(CalibrationError::NeedSensor(_)) => {}
+        Err(e) => me
+            .notes
+            .push_str(&format!("; {name} lag not estimated: {e}")),
+    }
+}
+
 /// Calibrates the gyrometer. `mag` is the magnetometer calibration applied to the recording's magnetometer first
 /// (thesis order, fig. 5.1); `acc` the accelerometer calibration used by the gravity variant (optional).
+/// With `opts.delay`, the improved methods also estimate the lag of the magnetometer and the accelerometer behind
+/// the calibrated gyrometer (`estimate_delays`); the magnetometer variant is then fitted again on the magnetometer
+/// with its lag removed, and the lag re-estimated on it (the two lags add).
 pub fn calibrate_gyrometer(
+    rec: &Recording,
+    mag: Option<&SensorCalibration>,
+    acc: Option<&SensorCalibration>,
+    opts: &GyroOptions,
+    progress: &mut dyn Progress,
+) -> Result<GyroResult, CalibrationError> {
+    let mut r = calibrate_gyrometer_once(rec, mag, acc, opts, progress)?;
+    let Some(dopts) = opts
+        .delay
+        .as_ref()
+        .filter(|_| opts.method == Method::Improved)
+    else {
+        return Ok(r);
+    };
+    let (mut dm, da) = estimate_delays(rec, &r.calibration.model, mag, acc, dopts);
+    if let (Ok(first), GyroVariant::Magnetometer, Some(m)) =
+        (dm.clone(), opts.variant, rec.mag.as_deref())
+    {
+        let dt = (rec.t_s[rec.len() - 1] - rec.t_s[0]) / (rec.len() - 1) as f64;
+        if first.lag_s.abs() > 0.05 * dt {
+            let mut shifted = rec.clone();
+            shifted.mag = Some(remove_lag(&rec.t_s, m, first.lag_s));
+            let mut quiet = |_: f64, _: &str| true;
+            let again = calibrate_gyrometer_once(&shifted, mag, acc, opts, &mut quiet)?;
+            let (rest, _) = estimate_delays(&shifted, &again.calibration.model, mag, acc, dopts);
+            r = again;
+            dm = rest.map(|d| DelayEstimate {
+                lag_s: first.lag_s + d.lag_s,
+                ..d
+            });
+        }
+    }
+    note_delay(&mut r, "mag", &dm);
+    note_delay(&mut r, "acc", &da);
+    r.mag_delay = dm.ok();
+    r.acc_delay = da.ok();
+    Ok(r)
+}
+
+/// One gyrometer fit, without the delay estimate.
+fn calibrate_gyrometer_once(
     rec: &Recording,
     mag: Option<&SensorCalibration>,
     acc: Option<&SensorCalibration>,
@@ -402,6 +511,8 @@ pub fn calibrate_gyrometer(
             calibration: SensorCalibration::new(SensorKind::Gyrometer, model, me),
             residual_rms: r.residual_rms,
             passes: r.passes,
+            mag_delay: None,
+            acc_delay: None,
         });
     }
     let poses = || -> Vec<StaticInterval> {
@@ -440,6 +551,8 @@ pub fn calibrate_gyrometer(
                 calibration: SensorCalibration::new(SensorKind::Gyrometer, model, me),
                 residual_rms: spread,
                 passes: 1,
+                mag_delay: None,
+                acc_delay: None,
             })
         }
         GyroVariant::Magnetometer => {

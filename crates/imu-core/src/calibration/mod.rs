@@ -11,6 +11,7 @@ pub mod gyro_ekf;
 pub mod mag_calibration;
 pub mod mag_ekf;
 pub mod mag_quality;
+pub mod sensor_delay;
 pub mod sensor_model;
 pub mod static_detector;
 

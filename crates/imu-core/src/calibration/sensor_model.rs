@@ -184,17 +184,57 @@ pub struct CalibrationMeta {
     pub notes: String,
 }
 
+/// How late a sensor's samples are behind the gyrometer's (thesis 6.6, ch. 7; estimated by `sensor_delay`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SensorDelay {
+    /// Lag behind the gyrometer, s: the sample stamped t holds the value of t - lag_s.
+    pub lag_s: f64,
+    /// One standard deviation of the lag, s (0 when unknown).
+    pub std_s: f64,
+}
+
+impl From<crate::calibration::sensor_delay::DelayEstimate> for SensorDelay {
+    fn from(d: crate::calibration::sensor_delay::DelayEstimate) -> Self {
+        SensorDelay {
+            lag_s: d.lag_s,
+            std_s: d.std_s,
+        }
+    }
+}
+
 /// One sensor's calibration: its model plus how it was obtained.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SensorCalibration {
     pub kind: SensorKind,
     pub model: SensorModel,
     pub meta: CalibrationMeta,
+    /// The lag behind the gyrometer (magnetometer and accelerometer only), when estimated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay: Option<SensorDelay>,
 }
 
 impl SensorCalibration {
     pub fn new(kind: SensorKind, model: SensorModel, meta: CalibrationMeta) -> Self {
-        SensorCalibration { kind, model, meta }
+        SensorCalibration {
+            kind,
+            model,
+            meta,
+            delay: None,
+        }
+    }
+
+    /// Corrects a whole column sampled at `t_s`: the lag removed first (the value at t + lag_s, interpolated),
+    /// then the model inverted.
+    pub fn correct_stream(&self, t_s: &[f64], measured: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+        match self.delay {
+            Some(d) if d.lag_s != 0.0 && d.lag_s.is_finite() => {
+                self.model
+                    .correct_all(&crate::calibration::sensor_delay::remove_lag(
+                        t_s, measured, d.lag_s,
+                    ))
+            }
+            _ => self.model.correct_all(measured),
+        }
     }
 }
 
@@ -209,12 +249,14 @@ pub struct CalibrationSet {
 }
 
 impl CalibrationSet {
-    /// The recording with each present sensor corrected by its calibration (sensors without one are unchanged).
+    /// The recording with each present sensor corrected by its calibration (sensors without one are unchanged),
+    /// the lag of a delayed stream removed (`SensorCalibration::correct_stream`).
     pub fn apply(&self, rec: &Recording) -> Recording {
         let mut out = rec.clone();
+        let t_s = &rec.t_s;
         let fix = |col: &mut Option<Vec<Vector3<f64>>>, cal: &Option<SensorCalibration>| {
             if let (Some(c), Some(cal)) = (col.as_mut(), cal) {
-                *c = cal.model.correct_all(c);
+                *c = cal.correct_stream(t_s, c);
             }
         };
         fix(&mut out.acc, &self.accelerometer);
@@ -262,6 +304,48 @@ mod tests {
         let e = SensorModel::try_new(Matrix3::identity(), Vector3::new(f64::NAN, 0.0, 0.0))
             .unwrap_err();
         assert!(e.to_string().contains("finite"));
+    }
+
+    #[test]
+    fn apply_removes_a_stored_lag() {
+        // A magnetometer 12.5 ms (2.5 samples) late at 200 Hz, with a known model and delay.
+        let t_s: Vec<f64> = (0..400).map(|k| k as f64 / 200.0).collect();
+        let field = |t: f64| Vector3::new(30.0 * (2.0 * t).sin(), 20.0 * (3.0 * t).cos(), -40.0);
+        let model =
+            SensorModel::try_new(Matrix3::identity() * 1.1, Vector3::new(5.0, 0.0, 0.0)).unwrap();
+        let rec = Recording {
+            t_s: t_s.clone(),
+            mag: Some(
+                t_s.iter()
+                    .map(|&t| model.measure(&field(t - 0.0125)))
+                    .collect(),
+            ),
+            ..Default::default()
+        };
+        let mut cal =
+            SensorCalibration::new(SensorKind::Magnetometer, model, CalibrationMeta::default());
+        let err = |set: &CalibrationSet| {
+            let out = set.apply(&rec);
+            out.mag.unwrap()[10..390]
+                .iter()
+                .zip(&t_s[10..390])
+                .map(|(m, &t)| (m - field(t)).norm())
+                .fold(0.0, f64::max)
+        };
+        let mut set = CalibrationSet::default();
+        set.set(cal.clone());
+        let without = err(&set);
+        cal.delay = Some(SensorDelay {
+            lag_s: 0.0125,
+            std_s: 0.0,
+        });
+        set.set(cal);
+        let with = err(&set);
+        // Linear interpolation of a 3 rad/s, 20 uT signal over half a sample: under 0.003 uT.
+        assert!(
+            with < 3e-3 && without > 0.5,
+            "with {with}, without {without}"
+        );
     }
 
     #[test]

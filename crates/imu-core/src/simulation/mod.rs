@@ -223,6 +223,11 @@ pub struct SimConfig {
     /// World-frame magnetic field, uT.
     pub field_ut: Vector3<f64>,
     pub rotation: RotationMode,
+    /// Lag of the magnetometer's samples behind the gyrometer's, s (thesis 6.6, ch. 7): the magnetometer
+    /// sample stamped t_k reads the field of t_k - mag_lag_s. 0 = in step.
+    pub mag_lag_s: f64,
+    /// Lag of the accelerometer's samples behind the gyrometer's, s (as `mag_lag_s`).
+    pub acc_lag_s: f64,
 }
 
 impl Default for SimConfig {
@@ -236,6 +241,8 @@ impl Default for SimConfig {
             distortions: Distortions::none(),
             field_ut: helsinki_field_ut(),
             rotation: RotationMode::Exact,
+            mag_lag_s: 0.0,
+            acc_lag_s: 0.0,
         }
     }
 }
@@ -291,6 +298,12 @@ pub struct Truth {
     pub field_ut: Vector3<f64>,
     /// Noise standard deviation per axis, [acc m/s^2, gyr rad/s, mag uT].
     pub noise_std: [f64; 3],
+    /// The magnetometer's and accelerometer's lags behind the gyrometer, s (`acc` and `mag` above are the
+    /// un-lagged values at t_k; the recording's are those of t_k - lag).
+    #[serde(default)]
+    pub mag_lag_s: f64,
+    #[serde(default)]
+    pub acc_lag_s: f64,
 }
 
 /// A simulated recording and its truth.
@@ -324,6 +337,16 @@ fn check_config(c: &SimConfig) -> Result<(), SimError> {
         return Err(SimError::InvalidConfig(
             "the magnetic field has a value that is not a finite number".into(),
         ));
+    }
+    for (name, lag) in [
+        ("magnetometer", c.mag_lag_s),
+        ("accelerometer", c.acc_lag_s),
+    ] {
+        if !(lag.is_finite() && lag.abs() <= 1.0) {
+            return Err(SimError::InvalidConfig(format!(
+                "the {name} lag is {lag} s: give a finite lag of at most 1 s either way"
+            )));
+        }
     }
     if let Noise::SnrDb(db) = c.noise {
         if !db.is_finite() {
@@ -395,6 +418,50 @@ pub fn simulate(config: &SimConfig) -> Result<Simulated, SimError> {
         mag_true.push(c * config.field_ut);
     }
 
+    // Lagged streams: the value at t_k - lag, from the samples around it (orientation by slerp, which is exact
+    // for the angle signals' constant rate over each step; the small-angle mode interpolates its vectors).
+    let lagged =
+        |lag: f64, exact: &dyn Fn(usize, usize, f64) -> Vector3<f64>, own: &[Vector3<f64>]| {
+            if lag == 0.0 {
+                return own.to_vec();
+            }
+            let t = &motion.t_s;
+            (0..n)
+                .map(|k| {
+                    let target = t[k] - lag;
+                    let j = t.partition_point(|&x| x <= target).clamp(1, n.max(2) - 1) - 1;
+                    if n < 2 {
+                        return own[k];
+                    }
+                    let u = ((target - t[j]) / (t[j + 1] - t[j])).clamp(0.0, 1.0);
+                    match config.rotation {
+                        RotationMode::Exact => exact(j, j + 1, u),
+                        RotationMode::SmallAngle => own[j] * (1.0 - u) + own[j + 1] * u,
+                    }
+                })
+                .collect::<Vec<_>>()
+        };
+    let frame = |j: usize, e: usize, u: f64| -> Matrix3<f64> {
+        motion.orientation[j]
+            .slerp(&motion.orientation[e], u)
+            .inverse()
+            .to_rotation_matrix()
+            .into_inner()
+    };
+    let mag_seen = lagged(
+        config.mag_lag_s,
+        &|j, e, u| frame(j, e, u) * config.field_ut,
+        &mag_true,
+    );
+    let acc_seen = lagged(
+        config.acc_lag_s,
+        &|j, e, u| {
+            let a = motion.acc_world_mps2[j] * (1.0 - u) + motion.acc_world_mps2[e] * u;
+            frame(j, e, u) * (a - g_world)
+        },
+        &acc_true,
+    );
+
     let acc_ds = ACC_NOISE_UG_PER_SQRT_HZ * 1e-6 * G_MPS2 * config.rate_hz.sqrt();
     let gyr_ds = GYR_NOISE_DPS_PER_SQRT_HZ.to_radians() * config.rate_hz.sqrt();
     let s_acc = sigma(config.noise, &acc_true, acc_ds);
@@ -414,13 +481,13 @@ pub fn simulate(config: &SimConfig) -> Result<Simulated, SimError> {
         }
         m
     };
-    let acc: Vec<Vector3<f64>> = acc_true.iter().map(|v| measure(&d.acc, v, s_acc)).collect();
+    let acc: Vec<Vector3<f64>> = acc_seen.iter().map(|v| measure(&d.acc, v, s_acc)).collect();
     let gyr: Vec<Vector3<f64>> = motion
         .gyr_rad_s
         .iter()
         .map(|v| measure(&d.gyr, v, s_gyr))
         .collect();
-    let mag: Vec<Vector3<f64>> = mag_true.iter().map(|v| measure(&d.mag, v, s_mag)).collect();
+    let mag: Vec<Vector3<f64>> = mag_seen.iter().map(|v| measure(&d.mag, v, s_mag)).collect();
 
     let recording = Recording {
         t_s: motion.t_s.clone(),
@@ -440,6 +507,8 @@ pub fn simulate(config: &SimConfig) -> Result<Simulated, SimError> {
         distortions: *d,
         field_ut: config.field_ut,
         noise_std: [s_acc, s_gyr, s_mag],
+        mag_lag_s: config.mag_lag_s,
+        acc_lag_s: config.acc_lag_s,
     };
     Ok(Simulated { recording, truth })
 }
