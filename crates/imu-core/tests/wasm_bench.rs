@@ -45,3 +45,31 @@ fn bench_magnetometer_improved_20k() {
         times[times.len() - 1]
     );
 }
+
+/// The thesis magnetometer EKF's speed target (issue 11): 300 fixed passes over the 20000 samples of 6.3.1 at
+/// 20 dB in under 3000 ms in wasm. Asserts the filter converged (not the time; the time is printed).
+#[wasm_bindgen_test]
+fn bench_magnetometer_thesis_ekf_300_passes() {
+    use imu_core::calibration::mag_ekf::{calibrate_ekf, MagEkfOptions};
+    use imu_core::simulation::{simulate, Scenario, SimConfig};
+    let s = simulate(&SimConfig::preset(Scenario::Thesis631, 1)).unwrap();
+    let mag = s.recording.mag.as_ref().unwrap();
+    let o = MagEkfOptions {
+        max_passes: 300,
+        tol_k: 0.0,
+        tol_bias_ut: 0.0,
+        ..MagEkfOptions::default()
+    };
+    let t = js_sys::Date::now();
+    let r = calibrate_ekf(mag, &o, &mut imu_core::Silent).unwrap();
+    let ms = js_sys::Date::now() - t;
+    let e = (r.bias - s.truth.distortions.mag.bias).amax();
+    assert!(
+        r.passes == 300 && e < 0.5,
+        "{} passes, bias error {e} uT",
+        r.passes
+    );
+    console_log!(
+        "| bench | wasm | magnetometer thesis EKF, 20000 samples, 300 passes | {ms:.0} ms (target < 3000 ms); bias error {e:.3} uT |"
+    );
+}
