@@ -179,6 +179,9 @@ pub fn norm_gauge(t: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     u.try_inverse()
 }
 
+/// The thesis's particle-swarm search box (5.49): every parameter of K and the bias (m/s^2) in +-2.
+pub const THESIS_PSO_BOUND: f64 = 2.0;
+
 /// Thesis norm-only PSO (Eq. 5.8 squared, 5.49): 12 parameters (K row-major, bias), bounds +-2, x0 = identity.
 pub fn norm_only_thesis(
     means: &[Vector3<f64>],
@@ -201,7 +204,12 @@ pub fn norm_only_thesis(
     x0[0] = 1.0;
     x0[4] = 1.0;
     x0[8] = 1.0;
-    let rep = pso_minimize(&cost, &PsoBounds::symmetric(2.0, x0), pso, progress)?;
+    let rep = pso_minimize(
+        &cost,
+        &PsoBounds::symmetric(THESIS_PSO_BOUND, x0),
+        pso,
+        progress,
+    )?;
     let k = Matrix3::from_row_slice(&rep.x.as_slice()[..9]);
     let b = Vector3::new(rep.x[9], rep.x[10], rep.x[11]);
     let t = k.try_inverse().ok_or_else(|| {
