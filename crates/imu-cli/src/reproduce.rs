@@ -38,7 +38,7 @@ pub struct Args {
     #[arg(long, default_value_t = 300)]
     pub mag_passes: usize,
     /// Passes of the thesis gyrometer EKF (6.3.2 ran "a large number", its bias settling after 1000).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 1000)]
     pub gyro_passes: usize,
 }
 
@@ -272,6 +272,7 @@ fn gyro_632(out: &mut String, args: &Args) -> Result<(), String> {
     ];
     let mut lines = Vec::new();
     let mut thesis_sx = f64::NAN;
+    let mut thesis_err = f64::NAN;
     let mut o = GyroOptions {
         method: Method::Thesis,
         ..GyroOptions::default()
@@ -282,6 +283,7 @@ fn gyro_632(out: &mut String, args: &Args) -> Result<(), String> {
         Ok(r) => {
             let m = r.calibration.model;
             thesis_sx = m.t[(0, 0)];
+            thesis_err = (m.t - truth.t).amax();
             lines.push(format!(
                 "thesis EKF (Eq. 5.21-5.27, R = 1e8 I3, Q = 1e-10 I12): {} passes, {:.2} s, S_g max entry error {:.4}, residual {:.3} uT",
                 r.passes,
@@ -327,7 +329,7 @@ fn gyro_632(out: &mut String, args: &Args) -> Result<(), String> {
     out.push('\n');
     let _ = writeln!(
         out,
-        "- **S_g,x 1.1785 for a true 1.76 cannot come from the method as written.** Eq. 5.23 puts S_g outside the rotation, S_g R(t) (m(t-1) + bias_g), with R(t) built from the raw rate, so the filter's fixed point is S_g = R_true R(t)^-1, near I whatever the gyro's scale (run here: S_g,x = {thesis_sx:.4}); no gyro scale reaches S_g,x through it.\n\
+        "- **S_g,x 1.1785 for a true 1.76 cannot come from the method as written.** Eq. 5.23 puts S_g outside the rotation, S_g R(t) (m(t-1) + bias_g), with R(t) built from the raw rate, so the filter's fixed point is S_g = R_true R(t)^-1, near I whatever the gyro's scale (run here: S_g,x = {thesis_sx:.4}); no gyro scale reaches S_g,x through it. The other printed entries agree with the truth to 0.001, which the formulation cannot give either (run here its S_g stays near I: max entry error {thesis_err:.3}).\n\
 - **bias_g is not a rate in Eq. 5.23:** it is added to the magnetometer vector, so the EKF's bias is in uT and cannot be compared with the truth's deg/s; the printed bias_g,y has the opposite sign of the truth (+1.0556 for -1.1).\n"
     );
     Ok(())
