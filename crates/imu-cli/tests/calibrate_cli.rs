@@ -132,6 +132,55 @@ fn all_on_the_real_imucal_session() {
     assert!((g.model.bias[0] - 1.96).abs() < 1.0);
 }
 
+/// `all` on 12 still poses with a late magnetometer and accelerometer: it says which order ran and why, and
+/// prints the lags (the simulator's 15 ms and 7 ms, within 1 ms), which the file keeps.
+#[test]
+fn all_says_the_order_and_the_delays() {
+    let mut cfg = SimConfig::preset(Scenario::StaticPoses { n: 12 }, 2);
+    cfg.noise = Noise::Datasheet;
+    cfg.distortions = imu_core::simulation::Distortions::thesis();
+    cfg.mag_lag_s = 0.015;
+    cfg.acc_lag_s = 0.007;
+    let s = simulate(&cfg).unwrap();
+    let rec = tmp("poses12.csv");
+    std::fs::write(&rec, write_csv(&s.recording)).unwrap();
+    let out = tmp("poses12.json");
+    let (ok, stdout, stderr) = run("all", &rec, &["--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("order: accel-first: accelerometer first, because the recording holds 12 distinct still poses"),
+        "{stdout}"
+    );
+    let lag = |name: &str| -> f64 {
+        let key = format!("delay: the {name} lags the gyrometer by ");
+        let line = stdout.lines().find(|l| l.starts_with(&key)).unwrap_or("");
+        line[key.len().min(line.len())..]
+            .split(' ')
+            .next()
+            .and_then(|x| x.parse().ok())
+            .unwrap_or(f64::NAN)
+    };
+    assert!((lag("magnetometer") - 15.0).abs() < 1.0, "{stdout}");
+    assert!((lag("accelerometer") - 7.0).abs() < 1.0, "{stdout}");
+    let cal = from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let m = cal
+        .magnetometer
+        .expect("magnetometer")
+        .delay
+        .expect("delay kept");
+    assert!((m.lag_s - 0.015).abs() < 1e-3);
+    // The thesis order on request.
+    let (ok, stdout, _) = run(
+        "all",
+        &rec,
+        &["--out", out.to_str().unwrap(), "--order", "thesis"],
+    );
+    assert!(
+        ok && stdout.contains("order: thesis: thesis order"),
+        "{stdout}"
+    );
+}
+
 #[test]
 fn bad_input_exits_non_zero_with_a_sentence() {
     let out = tmp("never.json");
