@@ -168,6 +168,24 @@ fn magnetometer(table: &mut Table) {
     }
 }
 
+/// This process's CPU time (user + system), s, from /proc/self/stat (Linux; `None` elsewhere and in wasm):
+/// the wall clock of a loaded 2-core machine overstates a single-threaded run.
+fn cpu_time_s() -> Option<f64> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        None
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+        // Fields after the parenthesised command name; utime and stime are fields 14 and 15 (ticks of 1/100 s).
+        let rest = stat.rsplit_once(')')?.1;
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+        Some(ticks / 100.0)
+    }
+}
+
 /// The thesis magnetometer EKF's speed (issue 11, part 5): exactly 300 passes over the 20000 samples of
 /// 6.3.1 at 20 dB (no early stop), the rank-one update. Target: under 1500 ms native, under 3000 ms wasm.
 fn magnetometer_ekf_speed(table: &mut Table) {
@@ -182,13 +200,18 @@ fn magnetometer_ekf_speed(table: &mut Table) {
         tol_bias_ut: 0.0,
         ..MagEkfOptions::default()
     };
+    let cpu0 = cpu_time_s();
     let (ms, r) = time(1, || calibrate_ekf(&mag, &o, &mut Silent));
+    let cpu = match (cpu0, cpu_time_s()) {
+        (Some(a), Some(b)) => format!("CPU {:.0} ms; ", (b - a) * 1e3),
+        _ => String::new(),
+    };
     let text = match r {
         Ok(r) => {
             let t = r.k.try_inverse().unwrap_or_else(Matrix3::zeros);
             let e = (ktk(&t) - ktk(&truth.t)).norm() / ktk(&truth.t).norm() * 100.0;
             format!(
-                "K^T K {e:.3} %, bias {:.4} uT; target < 1500 ms native, < 3000 ms wasm",
+                "{cpu}K^T K {e:.3} %, bias {:.4} uT; target < 1500 ms native, < 3000 ms wasm",
                 (r.bias - truth.bias).amax()
             )
         }
