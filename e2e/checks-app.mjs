@@ -1,6 +1,477 @@
 // End-to-end checks of the app around the screens (messages, Web Serial states, phone layout, files and links, accessibility, console).
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
+// Each check opens its own page (and context where storage or permissions matter), so they do not depend on each other.
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { fakeSerialScript } from './fake-serial-board.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+
+async function statNumber(page, label) {
+  const text = await page.locator('#live-stats').innerText();
+  const m = text.match(new RegExp(`${label}\\s+(\\d+)`));
+  return m ? Number(m[1]) : NaN;
+}
+
+async function recordingSamples(page) {
+  const info = await page.locator('#recording-info').innerText();
+  return Number((info.match(/(\d+) samples/) || [])[1]);
+}
+
+// A fresh context (own storage) and page on the app, waiting until the simulated board streams.
+async function openApp(h, { viewport = { width: 1400, height: 1000 }, init, query = '', permissions } = {}) {
+  const context = await h.browser.newContext({ viewport, acceptDownloads: true });
+  if (permissions) await context.grantPermissions(permissions, { origin: h.server.url });
+  if (init) await context.addInitScript(init);
+  const page = await context.newPage();
+  const consoleLines = [];
+  const failedLoads = [];
+  page.on('console', (m) => consoleLines.push(`${m.type()}: ${m.text()}`));
+  page.on('worker', (w) => {
+    try {
+      w.on('console', (m) => consoleLines.push(`worker ${m.type()}: ${m.text()}`));
+    } catch {
+      /* older playwright: worker messages come through the page */
+    }
+  });
+  page.on('pageerror', (e) => consoleLines.push(`pageerror: ${e}`));
+  page.on('response', (r) => {
+    if (r.status() >= 400) failedLoads.push(`${r.status()} ${r.url()}`);
+  });
+  await page.goto(h.server.url + query, { waitUntil: 'load' });
+  await page.waitForSelector('#tab-live', { timeout: 30000 });
+  return { context, page, consoleLines, failedLoads };
+}
+
+async function waitStreaming(h, page) {
+  await h.waitFor(async () => (await statNumber(page, 'frames')) > 20, 20000, 'frames > 20');
+}
+
+// A calibration file without dates (as another tool would write it), in the documented format: the library
+// dates it when it is saved, so what it exports and shares carries the date.
+function undatedCalibration(h) {
+  const file = path.join(h.TMP, 'app-desk-board.json');
+  const sensor = (T, bias, unit) => ({ T, bias, unit, method: 'improved: e2e fixture', samples: 1000, passes: 2, quality: { spread_pct: 0.8 } });
+  const cal = {
+    version: 1,
+    name: 'desk board',
+    board: 'TM4C123 + CJMCU-10DOF',
+    magnetometer: sensor([[1.2, 0.01, -0.04], [0.01, 0.98, -0.09], [0.04, -0.03, 0.81]], [-21.5, 11.0, -50.3], 'uT'),
+    gyrometer: sensor([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [0.01, -0.02, 0.003], 'rad/s'),
+  };
+  fs.writeFileSync(file, JSON.stringify(cal, null, 2));
+  return file;
+}
+
+// Opens the Library with one calibration imported from `file`; returns the row's name.
+async function libraryWithOne(h, page, file) {
+  await page.click('#tab-library');
+  await page.setInputFiles('#library-import', file);
+  await page.waitForSelector('.library-row', { timeout: 10000 });
+  return page.locator('.library-row').first().getAttribute('data-name');
+}
 
 export async function runAppChecks(h) {
-  void h;
+  const { check, assert, waitFor } = h;
+
+  // ---- 5. Recordings cannot be silently spliced; messages on every screen, counted, cleared.
+  await check('app 5: a source change while recording stops the recording with a sentence', async () => {
+    const { context, page } = await openApp(h);
+    try {
+      await waitStreaming(h, page);
+      await page.click('#record');
+      await waitFor(async () => (await recordingSamples(page)) > 100, 10000, 'recording > 100 samples');
+      await page.selectOption('#sim-motion', 'static-poses');
+      const msg = await page.waitForSelector('#board-messages li[data-topic="recording"]', { timeout: 5000 });
+      const text = await msg.innerText();
+      assert(/Recording stopped because the source changed/.test(text), `message: ${text}`);
+      assert((await page.locator('#record').innerText()) === 'Record', 'still recording after the source changed');
+      const n0 = await recordingSamples(page);
+      await page.waitForTimeout(1000);
+      const n1 = await recordingSamples(page);
+      assert(n0 === n1, `the recording grew from ${n0} to ${n1} samples after it was stopped`);
+      const all = await page.locator('#board-messages').innerText();
+      assert(!/strictly increasing/.test(all), `spliced samples were rejected: ${all}`);
+      // The message shows on every screen, not only Live.
+      for (const tab of ['calibrate', 'library', 'position']) {
+        await page.click(`#tab-${tab}`);
+        const shown = await page.locator('#board-messages li[data-topic="recording"]').isVisible();
+        assert(shown, `the message is not shown on ${tab}`);
+      }
+      // Its cause gone (a new recording started), it clears.
+      await page.click('#tab-live');
+      await page.click('#record');
+      await waitFor(async () => (await page.locator('#board-messages li[data-topic="recording"]').count()) === 0, 3000, 'message cleared');
+      await page.click('#record');
+      return `${text.slice(0, 90)}...; kept ${n1} samples`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  await check('app 5: a repeated message is one line with a count', async () => {
+    const { context, page } = await openApp(h);
+    try {
+      // A broken share link, opened twice in this tab.
+      for (const hash of ['#cal=***', '#other', '#cal=***']) {
+        await page.evaluate((x) => {
+          location.hash = x;
+        }, hash);
+        await page.waitForTimeout(300);
+      }
+      const lines = page.locator('#board-messages li', { hasText: 'share link does not carry' });
+      await waitFor(async () => (await lines.count()) === 1 && (await lines.getAttribute('data-count')) === '2', 5000, 'one line, count 2');
+      const text = await lines.innerText();
+      assert(/\(2 times\)/.test(text), text);
+      // Dismissable.
+      await lines.locator('button.dismiss').click();
+      await waitFor(async () => (await lines.count()) === 0, 3000, 'dismissed');
+      return text.replace(/\s+/g, ' ').slice(0, 100);
+    } finally {
+      await context.close();
+    }
+  });
+
+  // ---- 6. Web Serial states, against a fake navigator.serial streaming real wire frames.
+  await check('app 6: Web Serial says what is happening (picker, connected with config, unplugged, replugged)', async () => {
+    const { context, page } = await openApp(h, { init: fakeSerialScript });
+    try {
+      await waitStreaming(h, page);
+      await page.selectOption('#source-kind', 'serial');
+      const name = await page.locator('#source-name').innerText();
+      assert(!/simulated/.test(name), `the header still says: ${name}`);
+      await page.waitForTimeout(400);
+      const frames0 = await statNumber(page, 'frames');
+      assert(frames0 === 0, `the counters were not reset: frames ${frames0}`);
+      await page.click('#serial-connect');
+      const picking = await page.locator('#serial-state').innerText();
+      assert(/choose the board in the browser's list/.test(picking), `while the picker is open: ${picking}`);
+      await page.evaluate(() => window.__fakeSerial.choose());
+      await waitFor(async () => /connected at 115200 baud: (?!waiting)/.test(await page.locator('#serial-state').innerText()), 5000, 'config sentence');
+      const connected = await page.locator('#serial-state').innerText();
+      await waitFor(async () => (await statNumber(page, 'frames')) > 50, 5000, 'frames from the fake board');
+      assert(/on Web Serial/.test(await page.locator('#source-name').innerText()), 'header does not name Web Serial');
+      await page.evaluate(() => window.__fakeSerial.unplug());
+      await waitFor(async () => /unplugged/.test(await page.locator('#serial-state').innerText()), 5000, 'unplugged state');
+      assert((await page.locator('#serial-connect').innerText()) === 'Reconnect', 'no Reconnect after the unplug');
+      await page.evaluate(() => window.__fakeSerial.replug());
+      await waitFor(async () => /plugged in again/.test(await page.locator('#serial-state').innerText()), 5000, 'replugged state');
+      await page.click('#serial-connect');
+      await waitFor(async () => /connected at 115200 baud/.test(await page.locator('#serial-state').innerText()), 5000, 'reconnected');
+      const opens = await page.evaluate(() => window.__fakeSerial.opens);
+      assert(opens === 2, `the port was opened ${opens} times`);
+      await h.shot('web-serial-connected');
+      return connected.slice(0, 110);
+    } finally {
+      await context.close();
+    }
+  });
+
+  // ---- 7. Phone layout: nothing wider than the screen, every control within it and big enough to tap.
+  await check('app 7: at 390x844 every screen fits the width and every control is tappable', async () => {
+    const file = undatedCalibration(h);
+    const { context, page } = await openApp(h, { viewport: { width: 390, height: 844 } });
+    try {
+      const report = [];
+      const name = await libraryWithOne(h, page, file);
+      for (const tab of ['live', 'calibrate', 'library', 'position']) {
+        await page.click(`#tab-${tab}`);
+        await page.waitForTimeout(600);
+        if (tab === 'calibrate') {
+          // Every step's controls.
+          for (const step of ['mag', 'gyr', 'acc', 'save']) {
+            await page.click(`#step-${step}`);
+            await page.waitForTimeout(200);
+            report.push(await layoutProblems(page, `${tab}/${step}`));
+          }
+        } else {
+          if (tab === 'library') await page.locator('.library-row button', { hasText: 'Share link' }).first().click();
+          report.push(await layoutProblems(page, tab));
+        }
+        await page.screenshot({ path: path.join(h.OUT, `phone-${tab}.png`), fullPage: true });
+      }
+      const problems = report.flatMap((r) => r.problems);
+      assert(problems.length === 0, problems.slice(0, 4).join(' | '));
+      return `${report.map((r) => `${r.where} ${r.width}px, ${r.controls} controls`).join('; ')} (library row "${name}")`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  // ---- 8. Files and links.
+  await check('app 8: exported and shared calibrations carry their creation date', async () => {
+    const file = undatedCalibration(h);
+    assert(/"date"/.test(fs.readFileSync(file, 'utf8')) === false, 'the fixture has a date already');
+    const { context, page } = await openApp(h);
+    try {
+      await libraryWithOne(h, page, file);
+      const row = page.locator('.library-row').first();
+      const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 10000 }), row.locator('button.export').click()]);
+      const out = path.join(h.TMP, 'dated-' + dl.suggestedFilename());
+      await dl.saveAs(out);
+      const text = fs.readFileSync(out, 'utf8');
+      assert(!/"date":\s*""/.test(text), `${path.basename(out)} has an empty date`);
+      const dates = [...text.matchAll(/"date":\s*"(\d{4}-\d\d-\d\dT[\d:.]+Z)"/g)].map((m) => m[1]);
+      assert(dates.length === 2, `expected a date on both sensors, found ${dates.length}`);
+      const age = Date.now() - Date.parse(dates[0]);
+      assert(age >= 0 && age < 3600e3, `the date ${dates[0]} is not now`);
+      // The share link carries the same dated file.
+      await row.locator('button', { hasText: 'Share link' }).click();
+      const link = await page.locator('#share-link').inputValue();
+      const b64 = link.split('#cal=')[1].replace(/-/g, '+').replace(/_/g, '/');
+      const shared = Buffer.from(b64, 'base64').toString('utf8');
+      assert(shared.includes(`"date":"${dates[0]}"`), `the shared file lacks the date: ${shared.slice(0, 200)}`);
+      const shownDate = await row.locator('td[data-label="Date"]').innerText();
+      return `${path.basename(out)}: date ${dates[0]} (shown as ${shownDate}), the share link too`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  await check('app 8: the docs and the app agree on the largest calibration file', async () => {
+    const doc = fs.readFileSync(path.join(here, '..', 'docs', 'calibration-format.md'), 'utf8');
+    const m = doc.match(/at most ([\d ]+) bytes/);
+    assert(m, 'the format doc does not state the largest file in bytes');
+    const max = Number(m[1].replace(/ /g, ''));
+    const { context, page } = await openApp(h);
+    try {
+      await page.click('#tab-library');
+      const big = path.join(h.TMP, 'too-big.json');
+      fs.writeFileSync(big, '{"format": "imu-lab calibration",' + ' '.repeat(max) + '}');
+      await page.setInputFiles('#library-import', big);
+      const err = await (await page.waitForSelector('.library [role="alert"]', { timeout: 10000 })).innerText();
+      assert(err.includes(`at most ${max} bytes`), `docs say ${max} bytes, the app says: ${err}`);
+      return `${max} bytes in both`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  await check('app 8: a share link opened in a tab where the app runs imports; Copy link copies it', async () => {
+    const file = undatedCalibration(h);
+    const a = await openApp(h, { permissions: ['clipboard-read', 'clipboard-write'] });
+    const b = await openApp(h);
+    try {
+      await libraryWithOne(h, a.page, file);
+      await a.page.locator('.library-row button', { hasText: 'Share link' }).first().click();
+      const link = await a.page.locator('#share-link').inputValue();
+      assert(/#cal=/.test(link), `not a share link: ${link}`);
+      await a.page.click('#share-copy');
+      await waitFor(async () => (await a.page.locator('.share .copied').innerText()) === 'copied', 3000, '"copied"');
+      const clip = await a.page.evaluate(() => navigator.clipboard.readText());
+      assert(clip === link, 'the clipboard does not hold the link');
+      // Tab b runs the app already (empty library); the link is opened in it.
+      await b.page.click('#tab-library');
+      assert((await b.page.locator('.library-row').count()) === 0, 'library b is not empty');
+      await b.page.evaluate((l) => {
+        location.hash = new URL(l).hash;
+      }, link);
+      await b.page.waitForSelector('.library-row', { timeout: 5000 });
+      const msg = await b.page.locator('#board-messages').innerText();
+      assert(/added to the library/.test(msg), msg);
+      return `${link.length} characters; ${msg.split('\n')[0].slice(0, 80)}`;
+    } finally {
+      await a.context.close();
+      await b.context.close();
+    }
+  });
+
+  await check('app 8: Delete offers Undo, which brings the calibration back', async () => {
+    const file = undatedCalibration(h);
+    const { context, page } = await openApp(h);
+    try {
+      const name = await libraryWithOne(h, page, file);
+      const row = page.locator('.library-row').first();
+      const id = await row.getAttribute('data-id');
+      await row.locator('input[type=radio]').click();
+      await row.locator('button.danger').click();
+      await waitFor(async () => (await page.locator('.library-row').count()) === 0, 3000, 'row deleted');
+      await page.click('#library-undo');
+      await page.waitForSelector(`.library-row[data-id="${id}"]`, { timeout: 3000 });
+      const checked = await page.locator(`.library-row[data-id="${id}"] input[type=radio]`).isChecked();
+      assert(checked, 'the restored calibration is no longer the applied one');
+      return `"${name}" (${id}) deleted and restored, still applied`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  await check('app 8: a recording export starts at t_s = 0', async () => {
+    const { context, page } = await openApp(h);
+    try {
+      await waitStreaming(h, page);
+      await page.waitForTimeout(2000);
+      await page.click('#record');
+      await page.waitForTimeout(1200);
+      await page.click('#record');
+      const [dl] = await Promise.all([
+        page.waitForEvent('download', { timeout: 10000 }),
+        page.locator('button', { hasText: 'Export recording' }).click(),
+      ]);
+      const out = path.join(h.TMP, 'recording-from-zero.csv');
+      await dl.saveAs(out);
+      const rows = fs.readFileSync(out, 'utf8').split('\n').filter((l) => /^[-\d.]/.test(l));
+      const t0 = Number(rows[0].split(',')[0]);
+      const t1 = Number(rows[rows.length - 1].split(',')[0]);
+      assert(t0 === 0, `the first sample is at t_s = ${t0}`);
+      assert(t1 > 0.8 && t1 < 3, `the last sample is at ${t1} s`);
+      return `${rows.length} samples, t_s ${t0} .. ${t1.toFixed(3)} s`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  // ---- 9. Accessibility.
+  await check('app 9: boxes, radios and row buttons have names that include the row name', async () => {
+    const file = undatedCalibration(h);
+    const { context, page } = await openApp(h);
+    try {
+      const name = await libraryWithOne(h, page, file);
+      const named = [
+        ['radio', `Apply "${name}" to the live data`],
+        ['button', `Rename "${name}"`],
+        ['button', `Export "${name}" as a .json file`],
+        ['button', `Share link for "${name}"`],
+        ['button', `Delete "${name}"`],
+      ];
+      for (const [role, label] of named) {
+        const n = await page.getByRole(role, { name: label, exact: true }).count();
+        assert(n === 1, `no ${role} named '${label}'`);
+      }
+      await page.getByRole('button', { name: `Share link for "${name}"` }).click();
+      assert((await page.getByRole('textbox', { name: /^Share link for cal-\d+/ }).count()) === 1, 'the share-link box has no name');
+      await page.getByRole('button', { name: `Rename "${name}"` }).click();
+      assert((await page.getByRole('textbox', { name: `New name for "${name}"` }).count()) === 1, 'the rename box has no name');
+      return `${named.length + 2} named controls for "${name}"`;
+    } finally {
+      await context.close();
+    }
+  });
+
+  await check('app 9: plots have a text alternative with the numbers; messages are a live region; current tab and step marked', async () => {
+    const { context, page } = await openApp(h);
+    try {
+      await waitStreaming(h, page);
+      await page.waitForTimeout(1500);
+      const alt = await page.locator('#live-acc').getAttribute('aria-label');
+      assert(await page.locator('#live-acc').getAttribute('role') === 'img', 'the plot canvas has no img role');
+      assert(/^Accelerometer \(m\/s\^2\), last 10 s: x from -?[\d.e-]+ to -?[\d.e-]+, now -?[\d.e-]+; y from .*; z from /.test(alt || ''), `alt text: ${alt}`);
+      const live = await page.locator('#board-messages').getAttribute('aria-live');
+      assert(live === 'polite', `messages aria-live=${live}`);
+      assert((await page.locator('#tab-live').getAttribute('aria-current')) === 'page', 'Live tab not aria-current');
+      assert((await page.locator('#tab-library').getAttribute('aria-current')) === null, 'Library tab marked current');
+      await page.click('#tab-calibrate');
+      await page.click('#step-gyr');
+      assert((await page.locator('#step-gyr').getAttribute('aria-current')) === 'step', 'the current step is not aria-current=step');
+      assert((await page.locator('#step-mag').getAttribute('aria-current')) === null, 'step 1 still marked current');
+      return alt.slice(0, 120);
+    } finally {
+      await context.close();
+    }
+  });
+
+  await check('app 9: the 3-D scatter turns with the keyboard', async () => {
+    const { context, page } = await openApp(h);
+    try {
+      await waitStreaming(h, page);
+      await page.click('#tab-calibrate');
+      await page.click('#step-mag');
+      await page.waitForSelector('#mag-live-scatter');
+      await page.waitForTimeout(800);
+      // A still picture: the stream stopped, a file of magnetometer samples on a sphere (50 uT) imported.
+      await page.selectOption('#source-kind', 'file');
+      const rows = ['t_s,mag_x,mag_y,mag_z'];
+      for (let i = 0; i < 600; i++) {
+        const z = 1 - (2 * (i + 0.5)) / 600;
+        const r = Math.sqrt(1 - z * z);
+        const phi = i * 2.399963;
+        rows.push(`${(i * 0.01).toFixed(2)},${(20 + 50 * r * Math.cos(phi)).toFixed(4)},${(-5 + 50 * r * Math.sin(phi)).toFixed(4)},${(-40 + 50 * z).toFixed(4)}`);
+      }
+      const csv = path.join(h.TMP, 'mag-sphere.csv');
+      fs.writeFileSync(csv, rows.join('\n') + '\n');
+      await page.setInputFiles('#recording-import', csv);
+      await waitFor(async () => /mag-sphere\.csv/.test(await page.locator('#source-name').innerText()), 5000, 'file imported');
+      await page.waitForTimeout(800);
+      const digest = () =>
+        page.evaluate(() => {
+          const c = document.getElementById('mag-live-scatter');
+          const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+          let hsum = 0;
+          for (let i = 0; i < d.length; i += 4) hsum = (hsum * 31 + d[i] + 7 * d[i + 1] + 13 * d[i + 2]) % 1000000007;
+          return hsum;
+        });
+      const before = await digest();
+      await page.waitForTimeout(300);
+      assert((await digest()) === before, 'the scatter changes without input');
+      const tab = await page.locator('#mag-live-scatter').getAttribute('tabindex');
+      assert(tab === '0', 'the scatter cannot take the focus');
+      await page.focus('#mag-live-scatter');
+      await page.keyboard.press('ArrowRight');
+      await page.waitForTimeout(300);
+      const after = await digest();
+      assert(after !== before, 'ArrowRight did not turn the scatter');
+      const label = await page.locator('#mag-live-scatter').getAttribute('aria-label');
+      assert(/arrow keys/.test(label || '') && /600 points/.test(label || ''), `scatter label: ${label}`);
+      return (label || '').slice(0, 100);
+    } finally {
+      await context.close();
+    }
+  });
+
+  // ---- 10. Console: no failed load, no deprecation or readback warning, the worker started cleanly.
+  await check('app 10: the console is clean (no 404, no deprecated init, no readback warning)', async () => {
+    const { context, page, consoleLines, failedLoads } = await openApp(h, { query: '?motion=stop-and-go' });
+    try {
+      await waitStreaming(h, page);
+      await page.selectOption('#sim-distortion', 'none');
+      await page.waitForTimeout(500);
+      await page.click('#record');
+      await page.waitForTimeout(4000);
+      await page.click('#record');
+      for (const tab of ['calibrate', 'library', 'position']) {
+        await page.click(`#tab-${tab}`);
+        await page.waitForTimeout(800);
+      }
+      // The worker starts with the first job.
+      await page.click('#position-compute');
+      await page.waitForSelector('#position-summary', { timeout: 30000 });
+      await page.click('#tab-live');
+      await page.waitForTimeout(1500);
+      // Read the plots back as a user's PNG export would, several times.
+      for (let i = 0; i < 3; i++) {
+        await page.evaluate(() => document.querySelectorAll('canvas').forEach((c) => c.getContext('2d').getImageData(0, 0, 10, 10)));
+      }
+      await page.waitForTimeout(300);
+      assert(failedLoads.length === 0, failedLoads.join(' | '));
+      const bad = consoleLines.filter((l) => /deprecated|willReadFrequently|readback|error/i.test(l));
+      assert(bad.length === 0, bad.slice(0, 3).join(' | '));
+      return `${consoleLines.length} console lines, none about init, readback, errors or loads: ${consoleLines.join(' | ').slice(0, 120)}`;
+    } finally {
+      await context.close();
+    }
+  });
+}
+
+// Everything on the page that is wider than the viewport, and every visible control outside it or too
+// small to tap (WCAG 2.5.8: at least 24 x 24 CSS px; the phone style aims at 44).
+async function layoutProblems(page, where) {
+  return page.evaluate((where) => {
+    const vw = document.documentElement.clientWidth;
+    const width = document.documentElement.scrollWidth;
+    const problems = [];
+    if (width > vw) problems.push(`${where}: the page is ${width} px wide on a ${vw} px screen`);
+    const controls = [...document.querySelectorAll('button, select, input, a[href], .button, canvas[tabindex]')].filter((e) => {
+      const r = e.getBoundingClientRect();
+      const s = getComputedStyle(e);
+      return r.width > 0 && r.height > 0 && s.visibility !== 'hidden' && !(e.type === 'file');
+    });
+    for (const e of controls) {
+      const r = e.getBoundingClientRect();
+      const label = (e.id ? '#' + e.id : '') + ' ' + (e.getAttribute('aria-label') || e.innerText || e.value || e.tagName).slice(0, 30);
+      if (r.left < -0.5 || r.right > vw + 0.5) problems.push(`${where}: ${label} is off-screen (${Math.round(r.left)}..${Math.round(r.right)} px)`);
+      if (r.width < 24 || r.height < 24) problems.push(`${where}: ${label} is ${Math.round(r.width)} x ${Math.round(r.height)} px`);
+    }
+    return { where, width, controls: controls.length, problems };
+  }, where);
 }

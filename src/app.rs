@@ -7,6 +7,7 @@
 
 use leptos::prelude::*;
 
+use crate::messages::Topic;
 use crate::screens::calibrate::CalibrateScreen;
 use crate::screens::library::{
     load_active_from_library, open_library, read_file_bytes, take_picked_file, LibraryScreen,
@@ -14,6 +15,7 @@ use crate::screens::library::{
 use crate::screens::live::LiveScreen;
 use crate::screens::position::PositionScreen;
 use crate::screens::source_glue::{self, SourceKind};
+use crate::source::SerialState;
 use crate::state::{AppState, Distortion, Motion};
 
 /// The screens.
@@ -54,6 +56,21 @@ fn query_param(name: &str) -> Option<String> {
         let (k, v) = kv.split_once('=')?;
         (k == name).then(|| v.to_string())
     })
+}
+
+/// Imports a share link opened in this tab while the app runs (the fragment changes, `hashchange`).
+fn listen_for_share_links(state: AppState) {
+    use wasm_bindgen::prelude::*;
+    use wasm_bindgen::JsCast;
+    let Some(window) = web_sys::window() else {
+        return;
+    };
+    let on_hash = Closure::<dyn FnMut(web_sys::Event)>::new(move |_ev: web_sys::Event| {
+        import_share_link(state);
+    });
+    let _ = window.add_event_listener_with_callback("hashchange", on_hash.as_ref().unchecked_ref());
+    // The listener lives as long as the page.
+    on_hash.forget();
 }
 
 /// Imports a calibration carried by the page's `#cal=` fragment (a share link), then clears the fragment.
@@ -98,10 +115,10 @@ fn SourcePicker() -> impl IntoView {
             _ => SourceKind::Simulated,
         };
         kind.set(k);
-        if k == SourceKind::Simulated {
-            source_glue::start_simulated(state);
-        } else {
-            source_glue::stop(state);
+        match k {
+            SourceKind::Simulated => source_glue::start_simulated(state),
+            SourceKind::Serial => source_glue::choose_serial(state),
+            SourceKind::File => source_glue::choose_file(state),
         }
     };
     let connect = move |_| source_glue::connect_serial(state, baud.get_untracked());
@@ -161,9 +178,14 @@ fn SourcePicker() -> impl IntoView {
                                     }).collect_view()}
                                 </select>
                             </label>
-                            <button id="serial-connect" on:click=connect>
-                                {move || if state.connected.get() { "Reconnect" } else { "Connect" }}
+                            <button id="serial-connect" on:click=connect
+                                disabled=move || state.serial.get() == SerialState::Choosing>
+                                {move || state.serial.get().button_label()}
                             </button>
+                            <span id="serial-state" class="serial-state" role="status"
+                                class:warning=move || matches!(state.serial.get(), SerialState::Unplugged | SerialState::Ended(_))>
+                                {move || state.serial.get().sentence()}
+                            </span>
                         </span>
                     }.into_any()
                 } else {
@@ -187,6 +209,33 @@ fn SourcePicker() -> impl IntoView {
     }
 }
 
+/// The app's messages, on every screen: an ARIA live region (screen readers read new lines), a repeat
+/// shown once with its count, each line dismissable.
+#[component]
+pub fn Messages() -> impl IntoView {
+    let state = crate::state::use_app_state();
+    view! {
+        <ul class="messages" id="board-messages" role="log" aria-live="polite" aria-label="Messages"
+            class:empty=move || state.messages.with(|m| m.is_empty())>
+            {move || state.messages.get().items.into_iter().map(|m| {
+                let id = m.id;
+                let topic = match m.topic {
+                    Topic::Source => "source",
+                    Topic::Recording => "recording",
+                    Topic::Other => "other",
+                };
+                view! {
+                    <li data-topic=topic data-count=m.count.to_string()>
+                        <span>{m.line()}</span>
+                        <button class="small dismiss" aria-label=format!("Dismiss the message: {}", m.text)
+                            title="Dismiss" on:click=move |_| state.messages.update(|l| l.dismiss(id))>"×"</button>
+                    </li>
+                }
+            }).collect_view()}
+        </ul>
+    }
+}
+
 /// The whole app.
 #[component]
 pub fn App() -> impl IntoView {
@@ -207,6 +256,8 @@ pub fn App() -> impl IntoView {
     let (tab, set_tab) = signal(initial);
     state.start_frame_loop();
     import_share_link(state);
+    listen_for_share_links(state);
+    source_glue::watch_serial_plugging(state);
     if let Err(e) = load_active_from_library() {
         state.message(e.to_string());
     }
@@ -225,12 +276,14 @@ pub fn App() -> impl IntoView {
             <h1>"imu-lab"</h1>
             <p class="tagline">"Calibrate a $9 IMU (MPU-9250 + AK8963) and track its position, in the browser."</p>
             <SourcePicker />
-            <nav class="tabs">
+            <nav class="tabs" aria-label="Screens">
                 {Tab::ALL.into_iter().map(|t| view! {
                     <button id=format!("tab-{}", t.as_str()) class="tab" class:current=move || tab.get() == t
+                        aria-current=move || (tab.get() == t).then_some("page")
                         on:click=move |_| set_tab.set(t)>{t.label()}</button>
                 }).collect_view()}
             </nav>
+            <Messages />
         </header>
         <main>
             {move || match tab.get() {

@@ -12,7 +12,9 @@ use imu_core::{Recording, Sample};
 use leptos::prelude::*;
 use nalgebra::Vector3;
 
+use crate::messages::{MessageLog, Topic};
 use crate::plot::MinMaxBuffer;
+use crate::source::SerialState;
 
 /// Seconds of live data shown by the Live plots.
 pub const LIVE_WINDOW_S: f64 = 10.0;
@@ -150,8 +152,10 @@ pub struct AppState {
     pub link: RwSignal<LinkView>,
     /// The newest counters and when `link` last changed, ms (see `show_link`).
     link_latest: StoredValue<(LinkView, f64)>,
-    /// Board and source messages, newest last.
-    pub messages: RwSignal<Vec<String>>,
+    /// Board, source and recording messages, newest last (shown on every screen).
+    pub messages: RwSignal<MessageLog>,
+    /// Where the Web Serial connection stands (shown beside Connect).
+    pub serial: RwSignal<SerialState>,
     /// Whether a source is streaming.
     pub connected: RwSignal<bool>,
     /// What the current source is ("Simulated board (tumble)", "Web Serial", a file name).
@@ -187,7 +191,8 @@ impl AppState {
             live: StoredValue::new(LiveBuffers::default()),
             link: RwSignal::new(LinkView::default()),
             link_latest: StoredValue::new((LinkView::default(), f64::NEG_INFINITY)),
-            messages: RwSignal::new(Vec::new()),
+            messages: RwSignal::new(MessageLog::default()),
+            serial: RwSignal::new(SerialState::default()),
             connected: RwSignal::new(false),
             source_name: RwSignal::new(String::new()),
             recording_on: RwSignal::new(false),
@@ -240,7 +245,10 @@ impl AppState {
                 self.recording_len.set(len);
             }
             if let Some(e) = rejected {
-                self.message(format!("a sample was left out of the recording: {e}"));
+                self.message_about(
+                    Topic::Recording,
+                    format!("a sample was left out of the recording: {e}"),
+                );
             }
         }
         self.dirty.set_value(true);
@@ -255,6 +263,7 @@ impl AppState {
 
     /// Starts a new recording (the previous one is discarded).
     pub fn start_recording(&self) {
+        self.clear_messages(Topic::Recording);
         self.recording.set_value(Recording::default());
         self.recording_len.set(0);
         self.recording_on.set(true);
@@ -298,14 +307,32 @@ impl AppState {
         }
     }
 
-    /// Adds a status message (board status, disconnects, errors), keeping the last few.
+    /// Adds a status message (board status, disconnects, errors), keeping the last few; a repeat counts.
     pub fn message(&self, text: impl Into<String>) {
+        self.message_about(Topic::Other, text);
+    }
+
+    /// Adds a message about `topic` (cleared by `clear_messages(topic)` when its cause is gone).
+    pub fn message_about(&self, topic: Topic, text: impl Into<String>) {
         let text = text.into();
-        self.messages.update(|m| {
-            m.push(text);
-            let extra = m.len().saturating_sub(MAX_MESSAGES);
-            m.drain(..extra);
-        });
+        self.messages.update(|m| m.push(topic, text, MAX_MESSAGES));
+    }
+
+    /// Removes the messages about `topic` (a new source streams, a new recording started).
+    pub fn clear_messages(&self, topic: Topic) {
+        if self
+            .messages
+            .with_untracked(|m| m.items.iter().any(|x| x.topic == topic))
+        {
+            self.messages.update(|m| m.clear(topic));
+        }
+    }
+
+    /// Zeroes the link's counters (a new source, or none).
+    pub fn reset_link(&self) {
+        self.link.set(LinkView::default());
+        self.link_latest
+            .set_value((LinkView::default(), f64::NEG_INFINITY));
     }
 
     /// Makes `cal` the active calibration (or none); live calibrated traces restart.

@@ -119,10 +119,50 @@ async fn live_record_stop_and_plots() {
         let n = inked(&find(&root, id));
         assert!(n > 500, "{id}: {n} inked pixels");
     }
-    // Board messages show up.
+}
+
+/// The app's messages (shown on every screen): a repeat is one line with its count; a topic's lines clear
+/// when its cause is gone; a line can be dismissed.
+#[wasm_bindgen_test]
+async fn messages_fold_repeats_and_clear_by_cause() {
+    use imu_lab_web::messages::Topic;
+    let (root, state) = mount(|| view! { <imu_lab_web::app::Messages /> });
+    sleep(20).await;
     state.message("board: MPU-9250 found");
+    for _ in 0..3 {
+        state.message_about(
+            Topic::Recording,
+            "a sample was left out of the recording: timestamps must be strictly increasing",
+        );
+    }
     sleep(30).await;
+    let list = find(&root, "#board-messages");
+    assert_eq!(list.get_attribute("aria-live").as_deref(), Some("polite"));
+    let items = root.query_selector_all("#board-messages li").unwrap();
+    assert_eq!(items.length(), 2, "{}", list.inner_html());
     assert!(text(&root, "#board-messages").contains("MPU-9250 found"));
+    assert!(
+        text(&root, "#board-messages").contains("strictly increasing (3 times)"),
+        "{}",
+        text(&root, "#board-messages")
+    );
+    // A new recording clears the recording's messages.
+    state.start_recording();
+    sleep(30).await;
+    assert_eq!(
+        root.query_selector_all("#board-messages li")
+            .unwrap()
+            .length(),
+        1
+    );
+    find(&root, "#board-messages li button.dismiss").click();
+    sleep(30).await;
+    assert_eq!(
+        root.query_selector_all("#board-messages li")
+            .unwrap()
+            .length(),
+        0
+    );
 }
 
 /// A detached 640 x 200 canvas, like a Live plot's.
@@ -318,6 +358,20 @@ async fn library_lists_selects_and_deletes() {
     sleep(30).await;
     assert!(root.query_selector(".library-row").unwrap().is_none());
     assert!(state.active.get_untracked().is_none());
+    // Undo brings it back under its id, applied again.
+    find(&root, "#library-undo").click();
+    sleep(30).await;
+    assert_eq!(
+        find(&root, ".library-row")
+            .get_attribute("data-id")
+            .as_deref(),
+        Some(id.as_str())
+    );
+    assert_eq!(
+        state.active.get_untracked().map(|c| c.name),
+        Some("renamed board".to_string())
+    );
+    assert!(root.query_selector("#library-undo").unwrap().is_none());
 }
 
 #[wasm_bindgen_test]

@@ -26,7 +26,7 @@ pub fn PlotCanvas(
     };
     view! {
         <figure class="plot">
-            <canvas id=id node_ref=node_ref width=width height=height></canvas>
+            <canvas id=id node_ref=node_ref width=width height=height role="img"></canvas>
             <figcaption>
                 <button class="small" title="Save this plot as a PNG image" on:click=export>"PNG"</button>
                 {move || error.get().map(|e| view! { <span class="error">{e}</span> })}
@@ -35,7 +35,8 @@ pub fn PlotCanvas(
     }
 }
 
-/// A 3D scatter canvas: dragging with the mouse or a finger turns `view` (the caller redraws when it changes).
+/// A 3D scatter canvas: dragging with the mouse or a finger, or the arrow keys once it has the focus, turn
+/// `view` (the caller redraws when it changes). Its `aria-label` is set by `draw_scatter`.
 #[component]
 pub fn ScatterCanvas(
     #[prop(into)] id: String,
@@ -58,6 +59,13 @@ pub fn ScatterCanvas(
         }
     };
     let up = move |_: web_sys::PointerEvent| last.set_value(None);
+    let key = move |ev: web_sys::KeyboardEvent| {
+        let mut turned = false;
+        view.update(|v| turned = v.key(&ev.key()));
+        if turned {
+            ev.prevent_default();
+        }
+    };
     let (error, set_error) = signal(None::<String>);
     let file_name = format!("{id}.png");
     let export = move |_| {
@@ -73,6 +81,10 @@ pub fn ScatterCanvas(
                 width=size
                 height=size
                 style="touch-action: none; cursor: grab"
+                tabindex="0"
+                role="img"
+                aria-roledescription="3-D scatter, turn with the arrow keys"
+                on:keydown=key
                 on:pointerdown=down
                 on:pointermove=moved
                 on:pointerup=up

@@ -189,6 +189,8 @@ pub struct LivePlot<const N: usize> {
     spans: Vec<ColumnSpan>,
     /// Backgrounds drawn so far (cache misses).
     redraws: u64,
+    /// When the text alternative was last set, ms (it is read, not watched: once a second).
+    alt_at_ms: f64,
 }
 
 fn offscreen(width: u32, height: u32) -> Result<HtmlCanvasElement, PlotError> {
@@ -203,12 +205,7 @@ fn offscreen(width: u32, height: u32) -> Result<HtmlCanvasElement, PlotError> {
 }
 
 fn context_of(canvas: &HtmlCanvasElement) -> Result<CanvasRenderingContext2d, PlotError> {
-    canvas
-        .get_context("2d")
-        .ok()
-        .flatten()
-        .and_then(|c| c.dyn_into().ok())
-        .ok_or(PlotError::NoContext)
+    super::context::context_2d(canvas).ok_or(PlotError::NoContext)
 }
 
 fn pixels_of(ctx: &CanvasRenderingContext2d, width: u32, height: u32) -> Result<Rgba, PlotError> {
@@ -256,6 +253,7 @@ impl<const N: usize> LivePlot<N> {
             frame: Rgba::default(),
             spans: Vec::new(),
             redraws: 0,
+            alt_at_ms: f64::NEG_INFINITY,
         }
     }
 
@@ -470,6 +468,25 @@ impl<const N: usize> LivePlot<N> {
         context_of(canvas)?
             .put_image_data(&img, 0, 0)
             .map_err(draw_err)?;
+        let now = js_sys::Date::now();
+        if now - self.alt_at_ms >= 1000.0 {
+            self.alt_at_ms = now;
+            // The solid layer (calibrated when a calibration is active) is what the user reads.
+            let main = layers
+                .iter()
+                .rev()
+                .find(|l| l.style == LayerStyle::Solid)
+                .or(layers.first());
+            let caption = format!(
+                "{} ({}), last {:.0} s",
+                self.title, self.unit, self.window_s
+            );
+            let text = match main {
+                Some(l) => super::alt_text::series_alt(&caption, self.channels, l.buffer.buckets()),
+                None => format!("{caption}: no data yet"),
+            };
+            super::alt_text::set_alt(canvas, &text);
+        }
         Ok(())
     }
 }

@@ -4,7 +4,9 @@
 //!
 //! Plots are redrawn on animation frames (`crate::state::AppState::frame`), never on every sample.
 
+pub mod alt_text;
 pub mod canvas;
+pub mod context;
 pub mod decimate;
 pub mod live_plot;
 pub mod png;

@@ -5,7 +5,6 @@
 //! element-by-element drawing, and an orthographic projection needs no chart machinery.
 
 use nalgebra::{Matrix3, Vector3};
-use wasm_bindgen::JsCast;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
 use super::time_series::PlotError;
@@ -37,6 +36,23 @@ impl View3d {
         self.yaw_rad = (self.yaw_rad + dx_px * Self::RAD_PER_PX).rem_euclid(std::f64::consts::TAU);
         let lim = 89f64.to_radians();
         self.pitch_rad = (self.pitch_rad + dy_px * Self::RAD_PER_PX).clamp(-lim, lim);
+    }
+
+    /// Radians one arrow-key press turns the view (15 deg).
+    pub const RAD_PER_KEY: f64 = std::f64::consts::PI / 12.0;
+
+    /// Turns the view by a key: ArrowLeft/ArrowRight turn about z, ArrowUp/ArrowDown tilt. Returns whether
+    /// the key turned it (other keys are left to the page).
+    pub fn key(&mut self, key: &str) -> bool {
+        let px = Self::RAD_PER_KEY / Self::RAD_PER_PX;
+        match key {
+            "ArrowLeft" => self.drag(-px, 0.0),
+            "ArrowRight" => self.drag(px, 0.0),
+            "ArrowUp" => self.drag(0.0, -px),
+            "ArrowDown" => self.drag(0.0, px),
+            _ => return false,
+        }
+        true
     }
 
     /// World -> view rotation: rows are the screen right, screen up and toward-the-viewer axes.
@@ -95,12 +111,8 @@ pub fn draw_scatter(
     view: &View3d,
     max_points: usize,
 ) -> Result<(), PlotError> {
-    let ctx: CanvasRenderingContext2d = canvas
-        .get_context("2d")
-        .ok()
-        .flatten()
-        .and_then(|c| c.dyn_into().ok())
-        .ok_or(PlotError::NoContext)?;
+    let ctx: CanvasRenderingContext2d =
+        super::context::context_2d(canvas).ok_or(PlotError::NoContext)?;
     let (w, h) = (canvas.width() as f64, canvas.height() as f64);
     ctx.set_fill_style_str("#ffffff");
     ctx.fill_rect(0.0, 0.0, w, h);
@@ -223,11 +235,23 @@ pub fn draw_scatter(
     }
     ctx.set_fill_style_str("#666666");
     ctx.fill_text(
-        &format!("drag to rotate; axes span +-{:.1} {}", reach, spec.unit),
+        &format!(
+            "drag or use the arrow keys to rotate; axes span +-{:.1} {}",
+            reach, spec.unit
+        ),
         8.0,
         h - 8.0,
     )
     .map_err(|e| PlotError::Draw(format!("{e:?}")))?;
+    let sets: Vec<(&str, &[Vector3<f64>])> = spec.sets.iter().map(|s| (s.name, s.points)).collect();
+    let covered = spec
+        .coverage
+        .as_ref()
+        .map(|c| (c.covered.iter().filter(|&&h| h).count(), c.covered.len()));
+    super::alt_text::set_alt(
+        canvas,
+        &super::alt_text::scatter_alt(spec.unit, &spec.center, &sets, covered),
+    );
     Ok(())
 }
 
@@ -262,5 +286,29 @@ mod tests {
         assert!((x - 110.0).abs() < 1e-12 && (y - 100.0).abs() < 1e-12);
         let (x, y, _) = front.project(&Vector3::z(), &Vector3::zeros(), 10.0, (100.0, 100.0));
         assert!((x - 100.0).abs() < 1e-12 && (y - 90.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn arrow_keys_turn_the_view_15_degrees() {
+        let mut v = View3d {
+            yaw_rad: 1.0,
+            pitch_rad: 0.2,
+        };
+        assert!(v.key("ArrowRight"));
+        assert!((v.yaw_rad - (1.0 + 15f64.to_radians())).abs() < 1e-12);
+        assert!(v.key("ArrowLeft") && v.key("ArrowLeft"));
+        assert!((v.yaw_rad - (1.0 - 15f64.to_radians())).abs() < 1e-12);
+        assert!(v.key("ArrowDown"));
+        assert!((v.pitch_rad - (0.2 + 15f64.to_radians())).abs() < 1e-12);
+        assert!(v.key("ArrowUp"));
+        assert!((v.pitch_rad - 0.2).abs() < 1e-12);
+        let before = v;
+        assert!(!v.key("Tab"));
+        assert_eq!(v, before);
+        // Tilting stops at 89 deg, as dragging does.
+        for _ in 0..10 {
+            v.key("ArrowDown");
+        }
+        assert!((v.pitch_rad - 89f64.to_radians()).abs() < 1e-12);
     }
 }

@@ -70,6 +70,8 @@ pub(crate) fn pale(c: RGBColor) -> RGBColor {
 pub(crate) fn root_of(
     canvas: &HtmlCanvasElement,
 ) -> Result<DrawingArea<CanvasBackend, Shift>, PlotError> {
+    // Creates the context with `willReadFrequently` before plotters asks for it (`super::context`).
+    super::context::context_2d(canvas).ok_or(PlotError::NoContext)?;
     let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or(PlotError::NoContext)?;
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
@@ -213,6 +215,19 @@ pub fn draw_series<const N: usize>(
         .map_err(draw_err)?;
     }
     root.present().map_err(draw_err)?;
+    let all = layers
+        .iter()
+        .rev()
+        .find(|l| l.style == LayerStyle::Solid && !l.buckets.is_empty())
+        .or(layers.first());
+    super::alt_text::set_alt(
+        canvas,
+        &super::alt_text::series_alt(
+            &caption,
+            spec.channels,
+            all.map(|l| l.buckets).unwrap_or(&[]).iter(),
+        ),
+    );
     Ok(())
 }
 
@@ -290,5 +305,9 @@ pub fn draw_path(
             .map_err(draw_err)?;
     }
     root.present().map_err(draw_err)?;
+    super::alt_text::set_alt(
+        canvas,
+        &super::alt_text::path_alt(&format!("{title} ({unit})"), axis_names, &finite),
+    );
     Ok(())
 }

@@ -1,12 +1,13 @@
 //! Library screen: the calibrations saved in this browser (localStorage, `crate::storage`): list with name,
 //! date, board, method and quality; select the active one; rename; delete; export `.json`; import a file
-//! (a bad file is rejected with the reason and the library is unchanged); share link; storage errors shown.
+//! (a bad file is rejected with the reason and the library is unchanged); share link with a copy button;
+//! Delete offers Undo; storage errors shown.
 
 use leptos::prelude::*;
 use wasm_bindgen::JsCast;
 
 use crate::state::use_app_state;
-use crate::storage::{Library, LibraryEntry, LibraryError, LocalStorage};
+use crate::storage::{Deleted, Library, LibraryEntry, LibraryError, LocalStorage};
 
 /// The page's library in localStorage.
 pub fn open_library() -> Result<Library<LocalStorage>, LibraryError> {
@@ -72,12 +73,46 @@ fn fmt_num(v: f64) -> String {
     }
 }
 
+/// The date part of an ISO 8601 date-time ("2026-12-12T22:40:00.000Z" -> "2026-12-12 22:40 UTC").
+fn short_date(iso: &str) -> String {
+    match (iso.get(..10), iso.get(11..16)) {
+        (Some(d), Some(t)) if iso.ends_with('Z') => format!("{d} {t} UTC"),
+        _ => iso.to_string(),
+    }
+}
+
+/// Puts `text` on the clipboard (`navigator.clipboard.writeText`); the sentence says why not.
+async fn copy_to_clipboard(text: &str) -> Result<(), String> {
+    use js_sys::Reflect;
+    let nav = Reflect::get(&js_sys::global(), &"navigator".into()).map_err(|_| "no navigator")?;
+    let clip = Reflect::get(&nav, &"clipboard".into()).map_err(|_| "no clipboard")?;
+    if clip.is_undefined() || clip.is_null() {
+        return Err("this page has no clipboard access (it needs https or localhost)".into());
+    }
+    let write: js_sys::Function = Reflect::get(&clip, &"writeText".into())
+        .ok()
+        .and_then(|f| f.dyn_into().ok())
+        .ok_or("the clipboard cannot write text")?;
+    let p: js_sys::Promise = write
+        .call1(&clip, &text.into())
+        .map_err(|e| crate::storage::js_error_text(&e))?
+        .dyn_into()
+        .map_err(|_| "the clipboard did not answer")?;
+    wasm_bindgen_futures::JsFuture::from(p)
+        .await
+        .map(|_| ())
+        .map_err(|e| crate::storage::js_error_text(&e))
+}
+
 #[component]
 pub fn LibraryScreen() -> impl IntoView {
     let state = use_app_state();
     let (notice, set_notice) = signal(None::<String>);
     let (error, set_error) = signal(None::<String>);
     let (share, set_share) = signal(None::<(String, String)>);
+    // The entry deleted last, offered back with Undo until the next change.
+    let (undo, set_undo) = signal(None::<Deleted>);
+    let (copied, set_copied) = signal(None::<String>);
     let entries = Memo::new(move |_| {
         state.library_version.track();
         open_library()
@@ -85,6 +120,7 @@ pub fn LibraryScreen() -> impl IntoView {
             .map_err(|e| e.to_string())
     });
     let changed = move |ok: String| {
+        set_undo.set(None);
         set_error.set(None);
         set_notice.set(Some(ok));
         state.library_version.update(|v| *v += 1);
@@ -163,7 +199,11 @@ pub fn LibraryScreen() -> impl IntoView {
         let delete = {
             let id = id.clone();
             move |_| match open_library().and_then(|mut l| l.delete(&id)) {
-                Ok(()) => changed(format!("deleted {id}")),
+                Ok(gone) => {
+                    let name = gone.entry.name.clone();
+                    changed(format!("deleted \"{name}\" ({id})"));
+                    set_undo.set(Some(gone));
+                }
                 Err(e) => fail(e),
             }
         };
@@ -186,6 +226,7 @@ pub fn LibraryScreen() -> impl IntoView {
                 let page = web_sys::window()
                     .and_then(|w| w.location().href().ok())
                     .unwrap_or_default();
+                set_copied.set(None);
                 match open_library().and_then(|l| l.share_link(&id, &page)) {
                     Ok(link) => set_share.set(Some((id.clone(), link))),
                     Err(e) => fail(e),
@@ -193,35 +234,41 @@ pub fn LibraryScreen() -> impl IntoView {
             }
         };
         let name = e.name.clone();
+        let n = e.name.clone();
         view! {
             <tr class="library-row" class:active=is_active.clone() data-id=id.clone() data-name=e.name.clone()>
-                <td>
+                <td class="select">
                     <input type="radio" name="active-cal" title="Apply this calibration to the live data"
+                        aria-label=format!("Apply \"{n}\" to the live data")
                         prop:checked=is_active.clone() on:click=select />
                 </td>
-                <td class="name">
+                <td class="name" data-label="Name">
                     {move || if renaming.get() {
+                        let n = name.clone();
                         view! {
-                            <span>
-                                <input class="rename" prop:value=new_name on:input=move |ev| set_new_name.set(event_target_value(&ev)) />
-                                <button class="small" on:click=save_name.clone()>"Save"</button>
-                                <button class="small" on:click=move |_| set_renaming.set(false)>"Cancel"</button>
+                            <span class="rename-box">
+                                <input class="rename" aria-label=format!("New name for \"{n}\"") prop:value=new_name
+                                    on:input=move |ev| set_new_name.set(event_target_value(&ev)) />
+                                <button class="small" aria-label=format!("Save the new name of \"{n}\"")
+                                    on:click=save_name.clone()>"Save"</button>
+                                <button class="small" aria-label=format!("Cancel renaming \"{n}\"")
+                                    on:click=move |_| set_renaming.set(false)>"Cancel"</button>
                             </span>
                         }.into_any()
                     } else {
                         view! { <span>{name.clone()}</span> }.into_any()
                     }}
                 </td>
-                <td>{e.date.clone()}</td>
-                <td>{e.board.clone()}</td>
-                <td>{e.method.clone()}</td>
-                <td>{e.sensors.join(", ")}</td>
-                <td class="quality">{quality_summary(&e)}</td>
+                <td data-label="Date">{short_date(&e.date)}</td>
+                <td data-label="Board">{e.board.clone()}</td>
+                <td data-label="Method">{e.method.clone()}</td>
+                <td data-label="Sensors">{e.sensors.join(", ")}</td>
+                <td class="quality" data-label="Quality">{quality_summary(&e)}</td>
                 <td class="actions">
-                    <button class="small" on:click=move |_| set_renaming.set(true)>"Rename"</button>
-                    <button class="small export" on:click=export>"Export .json"</button>
-                    <button class="small" on:click=share_link>"Share link"</button>
-                    <button class="small danger" on:click=delete>"Delete"</button>
+                    <button class="small" aria-label=format!("Rename \"{n}\"") on:click=move |_| set_renaming.set(true)>"Rename"</button>
+                    <button class="small export" aria-label=format!("Export \"{n}\" as a .json file") on:click=export>"Export .json"</button>
+                    <button class="small" aria-label=format!("Share link for \"{n}\"") on:click=share_link>"Share link"</button>
+                    <button class="small danger" aria-label=format!("Delete \"{n}\"") on:click=delete>"Delete"</button>
                 </td>
             </tr>
         }
@@ -240,13 +287,42 @@ pub fn LibraryScreen() -> impl IntoView {
                     <input id="library-import" type="file" accept=".json,application/json" on:change=on_import />
                 </label>
             </div>
-            {move || notice.get().map(|n| view! { <p class="notice">{n}</p> })}
-            {move || error.get().map(|e| view! { <p class="error" role="alert">{e}</p> })}
-            {move || share.get().map(|(id, link)| view! {
-                <p class="share">
-                    {format!("Share link for {id} (opening it imports the calibration): ")}
-                    <input class="share-link" readonly size="60" prop:value=link />
+            {move || notice.get().map(|n| view! {
+                <p class="notice" role="status">
+                    {n}
+                    {move || undo.get().map(|gone| {
+                        let name = gone.entry.name.clone();
+                        view! {
+                            " "
+                            <button id="library-undo" class="small" aria-label=format!("Undo deleting \"{name}\"")
+                                on:click=move |_| match open_library().and_then(|mut l| l.restore(&gone)) {
+                                    Ok(()) => changed(format!("\"{}\" is back in the library", gone.entry.name)),
+                                    Err(e) => fail(e),
+                                }>"Undo"</button>
+                        }
+                    })}
                 </p>
+            })}
+            {move || error.get().map(|e| view! { <p class="error" role="alert">{e}</p> })}
+            {move || share.get().map(|(id, link)| {
+                let for_copy = link.clone();
+                let copy = move |_| {
+                    let text = for_copy.clone();
+                    leptos::task::spawn_local(async move {
+                        set_copied.set(Some(match copy_to_clipboard(&text).await {
+                            Ok(()) => "copied".to_string(),
+                            Err(e) => format!("not copied ({e}): select the link and copy it by hand"),
+                        }));
+                    });
+                };
+                view! {
+                    <p class="share">
+                        <label for="share-link">{format!("Share link for {id} (opening it imports the calibration): ")}</label>
+                        <input id="share-link" class="share-link" readonly prop:value=link.clone() />
+                        <button id="share-copy" class="small" on:click=copy>"Copy link"</button>
+                        <span class="copied" role="status">{move || copied.get()}</span>
+                    </p>
+                }
             })}
             {move || match entries.get() {
                 Err(e) => view! {

@@ -1,5 +1,5 @@
-//! Live screen: the link's counters (sample rate, frames dropped, CRC errors, resyncs), board status
-//! messages, time series of accelerometer, gyrometer, magnetometer and temperature (raw, and calibrated
+//! Live screen: the link's counters (sample rate, frames dropped, CRC errors, resyncs), time series of
+//! accelerometer, gyrometer, magnetometer and temperature (raw, and calibrated
 //! when a calibration is active), Record / Stop and CSV export of the recording.
 
 use std::cell::RefCell;
@@ -194,9 +194,6 @@ pub fn LiveScreen() -> impl IntoView {
                 <button on:click=export_csv>"Export recording (.csv)"</button>
                 {move || export_error.get().map(|e| view! { <span class="error">{e}</span> })}
             </div>
-            <ul class="messages" id="board-messages">
-                {move || state.messages.get().into_iter().map(|m| view! { <li>{m}</li> }).collect_view()}
-            </ul>
             {move || plot_error.get().map(|e| view! { <p class="error">{e}</p> })}
             <div class="plots">
                 <PlotCanvas id="live-acc" node_ref=acc />

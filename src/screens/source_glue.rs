@@ -7,9 +7,10 @@ use std::cell::{Cell, RefCell};
 use leptos::prelude::*;
 use std::rc::Rc;
 
+use crate::messages::Topic;
 use crate::source::runner::{run_serial, run_simulated, Running};
 use crate::source::serial::{serial_available, SerialConnection};
-use crate::source::{self, Link, LinkStats, SimSettings, SimulatedBoard, SourceEvent};
+use crate::source::{self, Link, LinkStats, SerialState, SimSettings, SimulatedBoard, SourceEvent};
 use crate::state::{AppState, LinkView};
 
 thread_local! {
@@ -42,13 +43,81 @@ pub fn serial_unsupported_text() -> String {
         .unwrap_or_default()
 }
 
-/// Stops the running source, if any.
-pub fn stop(state: AppState) {
+/// Stops the running source, if any. A recording in progress is stopped with a sentence: one recording
+/// holds one source's samples (two sources' clocks spliced would run backwards).
+pub fn stop(state: AppState, next: &str) {
     if let Some((_, r)) = RUNNING.with(|r| r.borrow_mut().take()) {
         r.stop();
     }
     GENERATION.with(|g| g.set(g.get() + 1));
     state.connected.set(false);
+    if state.recording_on.get_untracked() {
+        state.stop_recording();
+        let (n, secs) = state.recording.with_value(|r| {
+            let secs = match (r.t_s.first(), r.t_s.last()) {
+                (Some(a), Some(b)) => b - a,
+                _ => 0.0,
+            };
+            (r.len(), secs)
+        });
+        state.message_about(
+            Topic::Recording,
+            format!(
+                "Recording stopped because the source changed to {next}: {n} samples ({secs:.1} s) are kept. \
+                 A recording holds one source only; press Record to start a new one."
+            ),
+        );
+    }
+}
+
+/// Switches to Web Serial without connecting yet: the previous source stops, the counters, live plots and
+/// header start empty, and the picker says what to do.
+pub fn choose_serial(state: AppState) {
+    stop(state, "Web Serial");
+    state.live.update_value(|l| l.clear());
+    state.reset_link();
+    state.touch();
+    state.serial.set(SerialState::NotConnected);
+    state.source_name.set("Web Serial: not connected".into());
+}
+
+/// Switches to a file: the previous source stops; the header says no file is open yet.
+pub fn choose_file(state: AppState) {
+    stop(state, "a file");
+    state.live.update_value(|l| l.clear());
+    state.reset_link();
+    state.touch();
+    state.source_name.set("file: none opened yet".into());
+}
+
+/// Listens for boards this page may use being plugged in again (`navigator.serial` fires `connect`): an
+/// unplugged connection then says "press Reconnect". Installed once.
+pub fn watch_serial_plugging(state: AppState) {
+    use wasm_bindgen::prelude::*;
+    use wasm_bindgen::JsCast;
+    let Ok(serial) = crate::source::serial::serial() else {
+        return;
+    };
+    let on_connect = Closure::<dyn FnMut(JsValue)>::new(move |_ev: JsValue| {
+        let now = state.serial.get_untracked();
+        let next = now.plugged_back();
+        if next != now {
+            state.serial.set(next);
+            state.clear_messages(Topic::Source);
+            state.message_about(Topic::Source, SerialState::PluggedBack.sentence());
+        }
+    });
+    if let Ok(add) = js_sys::Reflect::get(&serial, &"addEventListener".into())
+        .and_then(|f| f.dyn_into::<js_sys::Function>())
+    {
+        let _ = add.call2(
+            &serial,
+            &"connect".into(),
+            on_connect.as_ref().unchecked_ref(),
+        );
+    }
+    // The listener lives as long as the page.
+    on_connect.forget();
 }
 
 /// Whether the simulated board is the running source.
@@ -70,8 +139,8 @@ fn handler(state: AppState) -> Rc<dyn Fn(SourceEvent)> {
 
 /// (Re)starts the simulated board with the state's motion, distortion and rate.
 pub fn start_simulated(state: AppState) {
-    stop(state);
     let motion = state.motion.get_untracked();
+    stop(state, &format!("the simulated board ({})", motion.label()));
     let settings = SimSettings {
         motion,
         distortion: state.distortion.get_untracked(),
@@ -81,6 +150,11 @@ pub fn start_simulated(state: AppState) {
     match SimulatedBoard::new(&settings) {
         Ok(board) => {
             state.live.update_value(|l| l.clear());
+            state.reset_link();
+            state.clear_messages(Topic::Source);
+            if state.serial.get_untracked() != SerialState::NotConnected {
+                state.serial.set(SerialState::NotConnected);
+            }
             let link = Rc::new(RefCell::new(Link::new()));
             let running = run_simulated(board, link, handler(state));
             RUNNING.with(|r| *r.borrow_mut() = Some((SourceKind::Simulated, running)));
@@ -98,31 +172,56 @@ pub fn start_simulated(state: AppState) {
 /// Connects the board over Web Serial (call from a click: the browser shows its port picker the first
 /// time; a reconnect reuses the port granted before).
 pub fn connect_serial(state: AppState, baud: u32) {
-    stop(state);
+    stop(state, "Web Serial");
     let reconnect = HAD_SERIAL.with(|h| h.get());
+    // Only the first connect shows the browser's port picker; a reconnect reopens the granted port.
+    state.serial.set(if reconnect {
+        SerialState::Opening { baud }
+    } else {
+        SerialState::Choosing
+    });
+    state.source_name.set("Web Serial: connecting".into());
+    let generation = GENERATION.with(|g| g.get());
     leptos::task::spawn_local(async move {
         let conn = if reconnect {
             match SerialConnection::reconnect(baud).await {
                 Ok(c) => Ok(c),
-                Err(_) => SerialConnection::connect(baud).await,
+                Err(_) => {
+                    state.serial.set(SerialState::Choosing);
+                    SerialConnection::connect(baud).await
+                }
             }
         } else {
             SerialConnection::connect(baud).await
         };
+        // Another source was chosen while the picker was open: close this one again.
+        if GENERATION.with(|g| g.get()) != generation {
+            if let Ok(c) = conn {
+                c.stop().await;
+            }
+            return;
+        }
         match conn {
             Ok(conn) => {
                 HAD_SERIAL.with(|h| h.set(true));
                 state.live.update_value(|l| l.clear());
+                state.reset_link();
+                state.clear_messages(Topic::Source);
                 let link = Rc::new(RefCell::new(Link::new()));
                 let running = run_serial(conn, link, handler(state));
                 RUNNING.with(|r| *r.borrow_mut() = Some((SourceKind::Serial, running)));
                 state.connected.set(true);
                 state
+                    .serial
+                    .set(SerialState::Connected { baud, config: None });
+                state
                     .source_name
                     .set(format!("board on Web Serial, {baud} baud"));
-                state.message(format!("connected to the board at {baud} baud"));
             }
-            Err(e) => state.message(e.to_string()),
+            Err(e) => {
+                state.source_name.set("Web Serial: not connected".into());
+                state.serial.set(SerialState::Ended(e.to_string()));
+            }
         }
     });
 }
@@ -143,18 +242,44 @@ pub fn on_event(state: AppState, ev: SourceEvent) {
     match ev {
         SourceEvent::Samples(s) => state.ingest(&s),
         SourceEvent::Stats(s) => state.show_link(link_view(&s), crate::source::runner::now_ms()),
-        SourceEvent::Config(c) => state.message(format!("board configuration: {c}")),
-        SourceEvent::Status(m) => state.message(m),
+        SourceEvent::Config(c) => {
+            // The config sentence shows beside Connect (a simulated board's is in the header already).
+            if let SerialState::Connected { baud, config } = state.serial.get_untracked() {
+                let sentence = c.to_string();
+                if config.as_deref() != Some(sentence.as_str()) {
+                    state.serial.set(SerialState::Connected {
+                        baud,
+                        config: Some(sentence),
+                    });
+                }
+            }
+        }
+        SourceEvent::Status(m) => state.message_about(Topic::Source, m),
         SourceEvent::Disconnected(why) => {
             state.flush_link();
             state.connected.set(false);
-            let kept = state.recording.with_value(|r| r.len());
-            state.message(format!(
-                "{why} (the recording so far, {kept} samples, is kept; press Reconnect to go on)"
-            ));
             if state.recording_on.get_untracked() {
                 state.stop_recording();
             }
+            let serial = state.serial.get_untracked();
+            if serial.is_connected() {
+                let unplugged = why.contains("unplugged") || why.contains("lost");
+                state.serial.set(if unplugged {
+                    SerialState::Unplugged
+                } else {
+                    SerialState::Ended(why.clone())
+                });
+                state.source_name.set(if unplugged {
+                    "Web Serial: board unplugged".into()
+                } else {
+                    "Web Serial: not connected".into()
+                });
+            }
+            let kept = state.recording.with_value(|r| r.len());
+            state.message_about(
+                Topic::Source,
+                format!("{why} (the recording, {kept} samples, is kept)"),
+            );
         }
     }
 }
@@ -168,7 +293,9 @@ pub fn import_recording(state: AppState, file_name: &str, bytes: &[u8]) -> Resul
     let samples: Vec<imu_core::Sample> = (0..n)
         .filter_map(|i| imported.recording.sample(i))
         .collect();
+    stop(state, &format!("the file {file_name}"));
     state.live.update_value(|l| l.clear());
+    state.reset_link();
     state.ingest_live_only(&samples);
     state.set_recording(imported.recording);
     state.source_name.set(format!(

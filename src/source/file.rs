@@ -12,12 +12,21 @@ pub fn import_recording(file_name: &str, bytes: &[u8]) -> Result<Imported, Sourc
     import_any(file_name, bytes).map_err(|e| SourceError::Import(format!("{file_name}: {e}")))
 }
 
-/// A recording as the canonical CSV file, `<stem>.csv`.
+/// A recording as the canonical CSV file, `<stem>.csv`, its clock starting at t_s = 0 (the board's clock
+/// counts from the connection, so a recording made a minute in would otherwise start at 60 s).
 pub fn export_csv(rec: &Recording, stem: &str) -> ExportFile {
+    let text = match rec.t_s.first() {
+        Some(&t0) if t0 != 0.0 => {
+            let mut shifted = rec.clone();
+            shifted.t_s.iter_mut().for_each(|t| *t -= t0);
+            imu_core::io::recording_csv::write_csv(&shifted)
+        }
+        _ => imu_core::io::recording_csv::write_csv(rec),
+    };
     ExportFile {
         file_name: format!("{stem}.csv"),
         mime: "text/csv",
-        text: imu_core::io::recording_csv::write_csv(rec),
+        text,
     }
 }
 
@@ -79,5 +88,22 @@ mod tests {
         );
         let e = import_recording("x.bin", &[0xff, 0x00, 0x12]).unwrap_err();
         assert!(e.to_string().starts_with("x.bin: "), "{e}");
+    }
+
+    #[test]
+    fn export_starts_the_clock_at_zero() {
+        // A recording made 61.5 s after the board connected, 100 Hz.
+        let csv = "t_s,acc_x,acc_y,acc_z\n61.5,0,0,9.81\n61.51,0,0.1,9.8\n61.52,0,0.2,9.79\n";
+        let rec = import_recording("late.csv", csv.as_bytes())
+            .unwrap()
+            .recording;
+        assert_eq!(rec.t_s[0], 61.5);
+        let out = export_csv(&rec, "late");
+        let back = import_recording("back.csv", out.text.as_bytes())
+            .unwrap()
+            .recording;
+        assert_eq!(back.t_s[0], 0.0);
+        assert!((back.t_s[2] - 0.02).abs() < 1e-12, "{:?}", back.t_s);
+        assert_eq!(back.acc, rec.acc);
     }
 }

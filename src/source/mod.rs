@@ -24,9 +24,11 @@ pub mod link;
 pub mod runner;
 #[cfg(target_arch = "wasm32")]
 pub mod serial;
+pub mod serial_state;
 pub mod simulated;
 
 pub use link::Link;
+pub use serial_state::SerialState;
 pub use simulated::{Distortion, Motion, SimSettings, SimulatedBoard};
 use thiserror::Error;
 

@@ -16,8 +16,9 @@ use thiserror::Error;
 
 /// The store key holding the whole library (JSON of [`StoredLibrary`]).
 pub const LIBRARY_KEY: &str = "imu-lab/library/v1";
-/// The largest calibration file accepted, bytes. A real file is a few kB; this bounds parsing time and storage.
-pub const MAX_FILE_BYTES: usize = 256 * 1024;
+/// The largest calibration file accepted, bytes: the core's limit (`calibration_file::MAX_BYTES`, 1 MB), the
+/// one `docs/calibration-format.md` states, so the app, the CLI and the docs agree. A real file is a few kB.
+pub const MAX_FILE_BYTES: usize = calibration_file::MAX_BYTES;
 
 /// One saved calibration, as listed in the Library screen.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,6 +51,16 @@ pub struct StoredLibrary {
     /// Number for the next id; ids are never reused, so a stale reference to a deleted entry cannot hit a new one.
     #[serde(default)]
     pub next_id: u64,
+}
+
+/// An entry just deleted, kept by the page so the user can undo.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Deleted {
+    pub entry: LibraryEntry,
+    /// Its place in the list.
+    pub index: usize,
+    /// Whether it was the active calibration.
+    pub was_active: bool,
 }
 
 /// A file to hand to the user (see `source::file::download_text`).
@@ -167,18 +178,37 @@ impl<S: KeyValueStore> Library<S> {
 
     /// Saves a calibration as a new entry and returns its id. An identical calibration already saved is not
     /// duplicated: its id is returned.
+    /// A sensor calibration without a date is dated now (the file then says when it was made).
     pub fn save(&mut self, set: &CalibrationSet) -> Result<String, LibraryError> {
-        let json = calibration_file::to_json(set);
+        let undated = calibration_file::to_json(&without_dates(set));
+        let mut lib = self.load()?;
+        if let Some(existing) = lib.entries.iter().find(|e| {
+            calibration_file::from_json(&e.calibration)
+                .map(|c| calibration_file::to_json(&without_dates(&c)) == undated)
+                .unwrap_or(false)
+        }) {
+            return Ok(existing.id.clone());
+        }
+        let now = (self.clock)();
+        let mut dated = set.clone();
+        for cal in [
+            &mut dated.magnetometer,
+            &mut dated.gyrometer,
+            &mut dated.accelerometer,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if cal.meta.date.trim().is_empty() {
+                cal.meta.date = now.clone();
+            }
+        }
+        let json = calibration_file::to_json(&dated);
         // Validate what we are about to keep, so the library never holds a file it cannot read back.
         let checked =
             calibration_file::from_json(&json).map_err(|e| LibraryError::Invalid(e.to_string()))?;
-        let mut lib = self.load()?;
-        if let Some(existing) = lib.entries.iter().find(|e| e.calibration == json) {
-            return Ok(existing.id.clone());
-        }
         let id = next_id(&mut lib);
-        lib.entries
-            .push(entry_for(&checked, id.clone(), (self.clock)(), json));
+        lib.entries.push(entry_for(&checked, id.clone(), now, json));
         self.write(&lib)?;
         Ok(id)
     }
@@ -231,16 +261,39 @@ impl<S: KeyValueStore> Library<S> {
         self.write(&lib)
     }
 
-    /// Deletes an entry (clearing the active selection if it was active).
-    pub fn delete(&mut self, id: &str) -> Result<(), LibraryError> {
+    /// Deletes an entry (clearing the active selection if it was active); what was deleted comes back, so
+    /// that `restore` can undo it.
+    pub fn delete(&mut self, id: &str) -> Result<Deleted, LibraryError> {
         let mut lib = self.load()?;
-        let before = lib.entries.len();
-        lib.entries.retain(|e| e.id != id);
-        if lib.entries.len() == before {
-            return Err(LibraryError::NotFound(id.to_string()));
-        }
-        if lib.active.as_deref() == Some(id) {
+        let index = lib
+            .entries
+            .iter()
+            .position(|e| e.id == id)
+            .ok_or_else(|| LibraryError::NotFound(id.to_string()))?;
+        let entry = lib.entries.remove(index);
+        let was_active = lib.active.as_deref() == Some(id);
+        if was_active {
             lib.active = None;
+        }
+        self.write(&lib)?;
+        Ok(Deleted {
+            entry,
+            index,
+            was_active,
+        })
+    }
+
+    /// Undoes a `delete`: the entry comes back with its id, at its place, active again if it was.
+    /// Nothing changes if an entry with that id exists already (restored twice).
+    pub fn restore(&mut self, deleted: &Deleted) -> Result<(), LibraryError> {
+        let mut lib = self.load()?;
+        if lib.entries.iter().any(|e| e.id == deleted.entry.id) {
+            return Ok(());
+        }
+        let at = deleted.index.min(lib.entries.len());
+        lib.entries.insert(at, deleted.entry.clone());
+        if deleted.was_active {
+            lib.active = Some(deleted.entry.id.clone());
         }
         self.write(&lib)
     }
@@ -299,6 +352,18 @@ pub fn parse_calibration_file(bytes: &[u8]) -> Result<CalibrationSet, LibraryErr
     }
     let text = std::str::from_utf8(bytes).map_err(|_| LibraryError::NotText)?;
     calibration_file::from_json(text).map_err(|e| LibraryError::Invalid(e.to_string()))
+}
+
+/// `set` with every sensor's date cleared: two saves of one calibration at different times are the same.
+fn without_dates(set: &CalibrationSet) -> CalibrationSet {
+    let mut s = set.clone();
+    for cal in [&mut s.magnetometer, &mut s.gyrometer, &mut s.accelerometer]
+        .into_iter()
+        .flatten()
+    {
+        cal.meta.date.clear();
+    }
+    s
 }
 
 fn next_id(lib: &mut StoredLibrary) -> String {
@@ -489,6 +554,68 @@ mod tests {
 
     fn fixed() -> String {
         "2026-12-12T23:00:00Z".into()
+    }
+
+    #[test]
+    fn an_undated_calibration_is_dated_when_saved_and_shared() {
+        let mut lib = Library::with_clock(MemoryStore::new(), fixed);
+        let mut set = sample_set("fresh");
+        set.magnetometer.as_mut().unwrap().meta.date.clear();
+        let id = lib.save(&set).unwrap();
+        let file = lib.export(&id).unwrap();
+        assert!(
+            file.text.contains("\"date\": \"2026-12-12T23:00:00Z\""),
+            "{}",
+            file.text
+        );
+        assert!(!file.text.contains("\"date\": \"\""), "{}", file.text);
+        // The share link carries the same dated file.
+        let link = lib.share_link(&id, "http://127.0.0.1:8080/").unwrap();
+        let json = share::calibration_from_fragment(&link[link.find('#').unwrap()..])
+            .unwrap()
+            .unwrap();
+        let shared = calibration_file::from_json(&json).unwrap();
+        assert_eq!(
+            shared.magnetometer.unwrap().meta.date,
+            "2026-12-12T23:00:00Z"
+        );
+        // Saving the same undated calibration again is no duplicate; a dated one keeps its date.
+        assert_eq!(lib.save(&set).unwrap(), id);
+        let old = lib.save(&sample_set("old")).unwrap();
+        assert_eq!(
+            lib.calibration(&old)
+                .unwrap()
+                .magnetometer
+                .unwrap()
+                .meta
+                .date,
+            "2026-12-12T22:00:00Z"
+        );
+    }
+
+    #[test]
+    fn delete_can_be_undone() {
+        let mut lib = Library::with_clock(MemoryStore::new(), fixed);
+        let a = lib.save(&sample_set("a")).unwrap();
+        let b = lib.save(&sample_set("b")).unwrap();
+        let c = lib.save(&sample_set("c")).unwrap();
+        lib.set_active(Some(&b)).unwrap();
+        let gone = lib.delete(&b).unwrap();
+        assert_eq!((gone.index, gone.was_active), (1, true));
+        assert!(lib.active().unwrap().is_none());
+        lib.restore(&gone).unwrap();
+        let ids: Vec<String> = lib.entries().unwrap().into_iter().map(|e| e.id).collect();
+        assert_eq!(ids, vec![a.clone(), b.clone(), c.clone()]);
+        assert_eq!(lib.active().unwrap().unwrap().0.id, b);
+        // A second undo changes nothing; an undo after the others were deleted puts it first.
+        lib.restore(&gone).unwrap();
+        assert_eq!(lib.entries().unwrap().len(), 3);
+        lib.delete(&a).unwrap();
+        let gone_c = lib.delete(&c).unwrap();
+        lib.delete(&b).unwrap();
+        lib.restore(&gone_c).unwrap();
+        assert_eq!(lib.entries().unwrap()[0].id, c);
+        assert!(lib.active().unwrap().is_none());
     }
 
     #[test]

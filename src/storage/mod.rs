@@ -6,11 +6,12 @@
 //! - [`Library<S>`]: `Library::new(store)`, then
 //!   `entries()`, `entry(id)`, `calibration(id) -> CalibrationSet`, `save(&CalibrationSet) -> id`,
 //!   `set_active(Some(id) | None)`, `active() -> Option<(LibraryEntry, CalibrationSet)>`, `rename(id, name)`,
-//!   `delete(id)`, `reset()` (after `Corrupt`), `export(id) -> ExportFile { file_name, mime, text }`,
+//!   `delete(id) -> Deleted`, `restore(&Deleted)` (undo), `reset()` (after `Corrupt`), `export(id) -> ExportFile { file_name, mime, text }`,
 //!   `import_file(&[u8]) -> id`, `share_link(id, page_url) -> String`,
 //!   `import_share_fragment(location.hash) -> Option<id>`.
 //!   All return [`LibraryError`], whose `Display` is the sentence to show. Any failed call leaves the library
-//!   unchanged (one atomic write per change); saving an identical calibration twice returns the first id.
+//!   unchanged (one atomic write per change); saving an identical calibration twice returns the first id;
+//!   `save` dates each sensor calibration that has no date.
 //! - [`parse_calibration_file`]: validate a picked file without touching the library (size <= [`MAX_FILE_BYTES`],
 //!   UTF-8, `imu_core::calibration::calibration_file::from_json`).
 //! - [`share::link`] / [`share::calibration_from_fragment`]: the `#cal=<base64url>` fragment on its own.
@@ -25,7 +26,7 @@ pub mod share;
 
 pub use kv::{KeyValueStore, MemoryStore, StorageError};
 pub use library::{
-    iso_from_unix, now_iso, parse_calibration_file, ExportFile, Library, LibraryEntry,
+    iso_from_unix, now_iso, parse_calibration_file, Deleted, ExportFile, Library, LibraryEntry,
     LibraryError, StoredLibrary, LIBRARY_KEY, MAX_FILE_BYTES,
 };
 #[cfg(target_arch = "wasm32")]
