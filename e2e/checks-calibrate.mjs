@@ -1,6 +1,145 @@
-// End-to-end checks of the Calibrate screen (guidance, state across tabs, side-by-side results).
+// End-to-end checks of the Calibrate screen (issue 12 items 2-4): guidance that can be met, state that
+// survives leaving the screen, honest side-by-side results.
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
+// Runs on a page of its own (the default simulated board: tumble with the thesis's distortions, 200 Hz).
+
+const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
+
+// The text of a method's box.
+const box = (page, method) => page.locator(`.result[data-method="${method}"]`);
 
 export async function runCalibrateChecks(h) {
-  void h;
+  const { check, assert, waitFor, context, server, pageErrors } = h;
+  const page = await context.newPage();
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
+  });
+  const path = await import('node:path');
+  const shot = (name) => page.screenshot({ path: path.join(h.OUT, `${name}.png`), fullPage: true });
+  await page.goto(`${server.url}?tab=calibrate`, { waitUntil: 'load' });
+  await page.waitForSelector('#step-body-mag', { timeout: 30000 });
+
+  let liveGaps = NaN;
+  await check('Calibrate 2: the live coverage never goes down and reaches "good enough to solve" within 60 s of tumbling', async () => {
+    await page.waitForTimeout(1000);
+    await page.click('#calibrate-record');
+    const t0 = Date.now();
+    const trace = [];
+    let reached = null;
+    // Simulated time is the samples recorded over the board's 200 Hz (the page's timer may lag wall time).
+    const simSeconds = async () => num(await page.locator('#calibrate-samples').innerText()) / 200;
+    while (Date.now() - t0 < 90000) {
+      await page.waitForTimeout(1000);
+      const regions = await page.locator('#mag-live-regions').count() ? num(await page.locator('#mag-live-regions').innerText()) : 0;
+      const gaps = await page.locator('#mag-live-gaps').count() ? num(await page.locator('#mag-live-gaps').innerText()) : 100;
+      const sim = await simSeconds();
+      trace.push([Math.round(sim), regions, gaps]);
+      if (trace.length > 1) {
+        const [, r0, g0] = trace[trace.length - 2];
+        assert(regions >= r0 && gaps <= g0, `the gauge went down: ${JSON.stringify(trace.slice(-2))}`);
+      }
+      const good = await page.locator('#mag-coverage-state.good').count();
+      if (good && !reached) reached = trace[trace.length - 1];
+      // A few seconds past the goal, as a user would; never past 60 s of tumbling.
+      if ((reached && sim > reached[0] + 4) || sim > 62) break;
+    }
+    assert(reached && reached[0] < 60, `not good enough within 60 s of tumbling: ${JSON.stringify(trace)}`);
+    const sentence = await page.locator('#mag-coverage-state').innerText();
+    assert(/Good enough to solve/.test(sentence), sentence);
+    await page.click('#calibrate-record');
+    await page.waitForTimeout(1500);
+    liveGaps = num(await page.locator('#mag-live-gaps').innerText());
+    await shot('calibrate-coverage');
+    return `good enough after ${reached[0]} s of tumbling (${reached[1]} regions, ${reached[2]} % gaps); at Stop ${await page.locator('#mag-live-regions').innerText()}, ${liveGaps} % gaps`;
+  });
+
+  let landed = {};
+  await check('Calibrate 4: "thesis and improved" runs two jobs and shows the improved one without waiting for the thesis EKF', async () => {
+    const t0 = Date.now();
+    await page.click('#solve-both');
+    await page.waitForSelector('.result[data-method="improved"] .solved', { timeout: 60000 });
+    landed.improved = (Date.now() - t0) / 1000;
+    const thesisRunning = await box(page, 'thesis').locator('.running').count();
+    assert(thesisRunning === 1, `the thesis box is not running while the improved one landed: ${await box(page, 'thesis').innerText()}`);
+    // The result's own gaps, on every sample of the recording, with the same definition as the gauge.
+    const row = box(page, 'improved').locator('tr', { hasText: 'gaps' });
+    const solvedGaps = num((await row.innerText()).split(/\s+/).pop());
+    assert(Math.abs(solvedGaps - liveGaps) <= 1.0, `live gauge ${liveGaps} % gaps, solved result ${solvedGaps} %`);
+    return `improved landed after ${landed.improved.toFixed(1)} s, thesis still running; gaps live ${liveGaps} %, solved ${solvedGaps} %`;
+  });
+
+  await check('Calibrate 3: leaving Calibrate keeps the step and results, and the running solve reports on another tab', async () => {
+    await page.click('#tab-live');
+    await page.waitForSelector('#live-acc', { timeout: 10000 });
+    await page.waitForTimeout(1500);
+    await page.click('#tab-calibrate');
+    await page.waitForSelector('#step-body-mag', { timeout: 10000 });
+    assert(await box(page, 'improved').locator('.solved').count() === 1, 'the improved result was lost');
+    const thesis = await box(page, 'thesis').innerText();
+    assert(/\d+%/.test(thesis) || /solved|Failed/.test(thesis), `the thesis solve was dropped: ${thesis}`);
+    // Leave again while the thesis EKF runs; its end is announced on the Live screen.
+    const running = await box(page, 'thesis').locator('.running').count();
+    await page.click('#tab-live');
+    let msg = 'finished before leaving';
+    if (running) {
+      msg = await waitFor(async () => {
+        const t = await page.locator('#board-messages').innerText().catch(() => '');
+        return /Calibrate: the thesis magnetometer solve/.test(t) ? t.split('\n').find((l) => /Calibrate:/.test(l)) : '';
+      }, 300000, 'the thesis result announced on Live');
+    }
+    await page.click('#tab-calibrate');
+    await page.waitForSelector('.result[data-method="thesis"] .solved, .result[data-method="thesis"] .error', { timeout: 10000 });
+    // The step survives too.
+    await page.click('#step-gyr');
+    await page.click('#tab-library');
+    await page.click('#tab-calibrate');
+    assert(await page.locator('#step-body-gyr').count() === 1, 'the step went back to 1');
+    await page.click('#step-mag');
+    return msg.slice(0, 140);
+  });
+
+  await check('Calibrate 4: a failed result says why and is not offered as "Use this result"', async () => {
+    const thesis = box(page, 'thesis');
+    const failed = await thesis.locator('.failed-reason').count();
+    let detail;
+    if (failed) {
+      detail = `thesis: ${(await thesis.locator('.failed-reason').innerText()).slice(0, 120)}`;
+      assert(await thesis.locator('button.use-result').count() === 0, 'a failed thesis result offers "Use this result"');
+    } else {
+      detail = 'thesis passed';
+    }
+    // Two seconds of tumbling cannot determine the ellipsoid: the improved fit is flagged.
+    await page.click('#calibrate-record');
+    await page.waitForTimeout(300);
+    assert(await box(page, 'improved').locator('.stale').count() === 1, 'the old result is not marked stale after a new recording started');
+    await page.waitForTimeout(1200);
+    await page.click('#calibrate-record');
+    await page.click('#solve-improved');
+    await page.waitForSelector('.result[data-method="improved"] .solved:not(.stale), .result[data-method="improved"] .error', { timeout: 30000 });
+    const imp = box(page, 'improved');
+    const reason = await imp.locator('.failed-reason').innerText();
+    assert(/gaps/.test(reason), reason);
+    assert(await imp.locator('button.use-result').count() === 0, 'a failed result offers "Use this result"');
+    await shot('calibrate-failed');
+    return `${detail}; 1.5 s recording: ${reason.slice(0, 120)}`;
+  });
+
+  await check('Calibrate 4: the pose counter counts only the accelerometer step\'s own recording', async () => {
+    await page.click('#step-acc');
+    await page.waitForTimeout(1200);
+    const before = await page.locator('#acc-pose-count').innerText();
+    assert(before.startsWith('0 distinct still poses captured on this step'), before);
+    await page.click('button:has-text("Simulated board: still poses")');
+    await page.waitForTimeout(500);
+    await page.click('#calibrate-record');
+    const n = await waitFor(async () => {
+      const t = await page.locator('#acc-pose-count').innerText();
+      return num(t) >= 2 ? t : '';
+    }, 30000, 'two poses ticked');
+    await page.click('#calibrate-record');
+    await page.click('#step-mag');
+    return `tumble recording: "${before.slice(0, 50)}..."; own recording: "${n.slice(0, 40)}..."`;
+  });
+  await page.close();
 }

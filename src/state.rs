@@ -168,6 +168,10 @@ pub struct AppState {
     pub recording_len: RwSignal<usize>,
     /// Bumped when `recording` is replaced or finished (Stop, import).
     pub recording_version: RwSignal<u64>,
+    /// Which recording `recording` is: bumped when a new one starts (Record) or is imported.
+    pub recording_id: RwSignal<u64>,
+    /// The Calibrate screen's step, results and running jobs (they outlive the screen).
+    pub calibrate: crate::screens::calibrate_state::CalibrateState,
     /// The calibration applied to live data (the one selected in the library).
     pub active: RwSignal<Option<CalibrationSet>>,
     /// The library id of the active calibration.
@@ -199,6 +203,8 @@ impl AppState {
             recording: StoredValue::new(Recording::default()),
             recording_len: RwSignal::new(0),
             recording_version: RwSignal::new(0),
+            recording_id: RwSignal::new(0),
+            calibrate: crate::screens::calibrate_state::CalibrateState::new(),
             active: RwSignal::new(None),
             active_id: RwSignal::new(None),
             draft: RwSignal::new(CalibrationSet {
@@ -266,6 +272,7 @@ impl AppState {
         self.clear_messages(Topic::Recording);
         self.recording.set_value(Recording::default());
         self.recording_len.set(0);
+        self.recording_id.update(|v| *v += 1);
         self.recording_on.set(true);
     }
 
@@ -280,6 +287,7 @@ impl AppState {
         self.recording_on.set(false);
         self.recording_len.set(rec.len());
         self.recording.set_value(rec);
+        self.recording_id.update(|v| *v += 1);
         self.recording_version.update(|v| *v += 1);
     }
 

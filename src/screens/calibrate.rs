@@ -7,55 +7,35 @@
 //! so far), then Solve in the worker with progress and Cancel, `thesis` and `improved` side by side, the
 //! parameters and quality numbers, before/after plots, and "Use this result" into the calibration being built.
 
+//! Everything the screen shows lives in the app state (`AppState::calibrate`, `calibrate_state`): the step,
+//! each box, the live gauge; the jobs run in the page's workers (one per method, `shared_worker`).
+
 use std::sync::Arc;
 
+use imu_core::calibration::live_mag_coverage::LiveMagCoverage;
+use imu_core::calibration::sphere_coverage::GOAL_GAPS_PCT;
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
 use imu_core::Recording;
 use leptos::html::Canvas;
 use leptos::prelude::*;
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::calibrate_jobs::{job_for, outcome_of, Outcome};
+use super::calibrate_jobs::{
+    failure_of, job_for, mag_noise_pct, outcome_of, recording_counts_for, recording_step, Outcome,
+    Step,
+};
+use super::calibrate_state::{kind_index, method_index, GaugeView, Slot, Solved};
 use super::library::open_library;
-use super::shared_worker::worker;
+use super::shared_worker::{method_worker, method_worker_if_spawned};
 use crate::plot::canvas::ScatterCanvas;
 use crate::plot::{
     decimate, draw_scatter, draw_series, Coverage, Layer, LayerStyle, PlotCanvas, PointSet,
     ScatterSpec, SeriesSpec, View3d,
 };
-use crate::state::{use_app_state, Motion};
-use crate::worker::{RecordingData, WorkerClient};
+use crate::state::{use_app_state, AppState, Motion};
+use crate::worker::RecordingData;
 
 pub use super::calibrate_jobs::FIELD_UT;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Step {
-    Mag,
-    Gyr,
-    Acc,
-    Save,
-}
-
-impl Step {
-    fn kind(self) -> Option<SensorKind> {
-        match self {
-            Step::Mag => Some(SensorKind::Magnetometer),
-            Step::Gyr => Some(SensorKind::Gyrometer),
-            Step::Acc => Some(SensorKind::Accelerometer),
-            Step::Save => None,
-        }
-    }
-}
-
-/// Results of both methods for one sensor: index 0 = thesis, 1 = improved.
-type Results = [Option<Result<Arc<Outcome>, String>>; 2];
-
-fn method_index(m: Method) -> usize {
-    match m {
-        Method::Thesis => 0,
-        Method::Improved => 1,
-    }
-}
 
 /// The magnetometer vector propagated by the gyrometer from the measured (calibrated) one, restarted every
 /// `restart_s` seconds: m[k] = R(w dt)^T m[k-1] (the body turns by w dt, a fixed field turns the other way;
@@ -119,172 +99,322 @@ fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
     }
 }
 
+/// Starts (or stops) a recording for the current step: a new recording makes this step's results stale
+/// and empties the live gauge.
+fn record(state: AppState) {
+    let cs = state.calibrate;
+    if state.recording_on.get_untracked() {
+        state.stop_recording();
+        return;
+    }
+    state.start_recording();
+    let id = state.recording_id.get_untracked();
+    let step = cs.step.get_untracked();
+    cs.owner.set(Some((id, step)));
+    if let Some(kind) = step.kind() {
+        cs.step_recording.update(|r| r[kind_index(kind)] = Some(id));
+    }
+    cs.notice.set(None);
+}
+
+/// Solves the current step with each of `methods`, each as its own job in its method's worker, so each
+/// result shows as soon as it lands. A method whose job is still running is not started twice.
+fn solve(state: AppState, methods: &[Method]) {
+    let cs = state.calibrate;
+    let Some(kind) = cs.step.get_untracked().kind() else {
+        return;
+    };
+    if state.recording_on.get_untracked() {
+        state.stop_recording();
+    }
+    let rec = state.recording.with_value(|r| r.clone());
+    if rec.is_empty() {
+        cs.error.set(Some(
+            "the recording is empty: press Record, do the motion, press Stop, then Solve".into(),
+        ));
+        return;
+    }
+    cs.error.set(None);
+    let ki = kind_index(kind);
+    let id = state.recording_id.get_untracked();
+    // The step's results now belong to the recording being solved.
+    cs.step_recording.update(|r| r[ki] = Some(id));
+    let noise = match kind {
+        SensorKind::Magnetometer => rec.mag.as_deref().and_then(|m| mag_noise_pct(m, FIELD_UT)),
+        _ => None,
+    };
+    let data = RecordingData::from(&rec);
+    let rec = Arc::new(rec);
+    let draft = state.draft.get_untracked();
+    for &method in methods {
+        let mi = method_index(method);
+        let slot = cs.slots[ki][mi];
+        let progress = cs.progress[ki][mi];
+        if slot.with_untracked(|s| matches!(s, Slot::Running)) {
+            continue;
+        }
+        let job = match job_for(kind, method, &data, &draft) {
+            Ok(j) => j,
+            Err(e) => {
+                slot.set(Slot::Error(e));
+                continue;
+            }
+        };
+        let client = match method_worker(mi) {
+            Ok(c) => c,
+            Err(e) => {
+                slot.set(Slot::Error(e));
+                continue;
+            }
+        };
+        progress.set((0.0, "starting".into()));
+        slot.set(Slot::Running);
+        let rec = rec.clone();
+        let t0 = js_sys::Date::now();
+        leptos::task::spawn_local(async move {
+            let r = client
+                .run(job, move |f, stage| {
+                    let _ = progress.try_set((f, stage.to_string()));
+                })
+                .await
+                .map_err(|e| e.to_string())
+                .and_then(|res| outcome_of(kind, res));
+            let seconds = (js_sys::Date::now() - t0) / 1000.0;
+            let label = format!("{} {}", method.as_str(), kind.name());
+            let (new, summary) = match r {
+                Ok(outcome) => {
+                    let failure = failure_of(kind, method, &outcome, noise);
+                    let summary = match &failure {
+                        Some(f) => format!("failed after {seconds:.1} s: {f}"),
+                        None => format!("solved in {seconds:.1} s"),
+                    };
+                    let solved = Arc::new(Solved {
+                        outcome,
+                        failure,
+                        recording: rec,
+                        recording_id: id,
+                        seconds,
+                    });
+                    // A result that did not visibly fail goes straight into the calibration to save when it is
+                    // the improved one or the first; "Use this result" switches.
+                    let current = cs.step_recording.try_with_untracked(|r| r[ki] == Some(id));
+                    let first = state
+                        .draft
+                        .try_with_untracked(|d| d.get(kind).is_none())
+                        .unwrap_or(false);
+                    if solved.failure.is_none()
+                        && current == Some(true)
+                        && (method == Method::Improved || first)
+                    {
+                        let cal = solved.outcome.calibration.clone();
+                        state.draft.try_update(|d| d.set(cal));
+                    }
+                    (Slot::Solved(solved), summary)
+                }
+                Err(e) => {
+                    let summary = format!("stopped: {e}");
+                    (Slot::Error(e), summary)
+                }
+            };
+            if cs.shown.try_get_untracked() == Some(false) {
+                state.message(format!("Calibrate: the {label} solve {summary}"));
+            }
+            let _ = slot.try_set(new);
+        });
+    }
+}
+
+/// Cancels the current step's running jobs. A worker runs one job at a time, so cancelling terminates
+/// that method's worker: a job of another step queued on it is cancelled too (and says so in its box).
+fn cancel(state: AppState, kind: SensorKind) {
+    let cs = state.calibrate;
+    for m in [Method::Thesis, Method::Improved] {
+        let mi = method_index(m);
+        if cs.slots[kind_index(kind)][mi].with_untracked(|s| matches!(s, Slot::Running)) {
+            if let Some(c) = method_worker_if_spawned(mi) {
+                if let Err(e) = c.cancel() {
+                    cs.error.set(Some(e.to_string()));
+                }
+            }
+        }
+    }
+}
+
+/// Puts a result into the calibration being built.
+fn use_result(state: AppState, kind: SensorKind, m: Method) {
+    let cs = state.calibrate;
+    let solved = cs.slots[kind_index(kind)][method_index(m)].with_untracked(|s| match s {
+        Slot::Solved(o) => Some(o.clone()),
+        _ => None,
+    });
+    if let Some(o) = solved {
+        let cal = o.outcome.calibration.clone();
+        state.draft.update(|d| d.set(cal));
+        cs.notice.set(Some(format!(
+            "the {} {} result is in the calibration to save",
+            m.as_str(),
+            kind.name()
+        )));
+    }
+}
+
+/// One method's box: not solved, running (progress, Cancel), error, failed (the reason; the numbers can be
+/// inspected), stale, or solved with "Use this result".
+fn result_box(state: AppState, kind: SensorKind, m: Method) -> impl IntoView {
+    let cs = state.calibrate;
+    let slot = cs.slots[kind_index(kind)][method_index(m)];
+    let progress = cs.progress[kind_index(kind)][method_index(m)];
+    let in_use = move |cal: &SensorCalibration| state.draft.with(|d| d.get(kind) == Some(cal));
+    view! {
+        <div class="result" data-method=m.as_str()
+            class:failed=move || slot.with(|s| matches!(s, Slot::Solved(o) if o.failure.is_some()))>
+            <h4>{format!("{} method", m.as_str())}</h4>
+            {move || match slot.get() {
+                Slot::Empty => view! { <p class="hint">"not solved yet"</p> }.into_any(),
+                Slot::Running => view! {
+                    <div class="running">
+                        <progress class="solve-progress" max="1" value=move || progress.get().0></progress>
+                        <span class="stage">{move || { let (f, s) = progress.get(); format!("{:.0}% {s}", f * 100.0) }}</span>
+                        <button class="small solve-cancel" on:click=move |_| cancel(state, kind)>"Cancel"</button>
+                    </div>
+                }.into_any(),
+                Slot::Error(e) => view! { <p class="error" role="alert">{e}</p> }.into_any(),
+                Slot::Solved(o) => {
+                    let stale = cs.is_stale(kind, &o);
+                    let cal = o.outcome.calibration.clone();
+                    let used = in_use(&cal);
+                    let head = format!("solved in {:.1} s", o.seconds);
+                    match (&o.failure, stale) {
+                        (_, true) => view! {
+                            <div class="solved stale">
+                                <p class="warning stale-note">"Stale: solved on an earlier recording of this step. Solve again."</p>
+                                <details><summary>"Inspect the old numbers"</summary>{params_view(&cal, &o.outcome)}</details>
+                            </div>
+                        }.into_any(),
+                        (Some(why), false) => view! {
+                            <div class="solved failed">
+                                <p class="failed-reason" role="status"><strong>"Failed: "</strong>{why.clone()}</p>
+                                <details><summary>"Inspect the numbers"</summary>
+                                    {params_view(&cal, &o.outcome)}
+                                    <button class="small use-anyway" on:click=move |_| use_result(state, kind, m)>"Use it anyway"</button>
+                                </details>
+                            </div>
+                        }.into_any(),
+                        (None, false) => view! {
+                            <div class="solved">
+                                <p class="hint">{head}</p>
+                                {params_view(&cal, &o.outcome)}
+                                <button class="use-result" disabled=used on:click=move |_| use_result(state, kind, m)>
+                                    {if used { "In use" } else { "Use this result" }}
+                                </button>
+                            </div>
+                        }.into_any(),
+                    }
+                }
+            }}
+        </div>
+    }
+}
+
 #[component]
 pub fn CalibrateScreen() -> impl IntoView {
     let state = use_app_state();
-    let (step, set_step) = signal(Step::Mag);
-    let client = StoredValue::new_local(None::<WorkerClient>);
-    let results: [RwSignal<Results>; 3] = std::array::from_fn(|_| RwSignal::new([None, None]));
-    let progress = RwSignal::new(None::<(f64, String)>);
-    let running = RwSignal::new(false);
-    let (solve_error, set_solve_error) = signal(None::<String>);
-    let (notice, set_notice) = signal(None::<String>);
+    let cs = state.calibrate;
+    let step = cs.step;
+    cs.shown.set(true);
+    on_cleanup(move || {
+        let _ = cs.shown.try_set(false);
+    });
 
-    let results_of = move |k: SensorKind| match k {
-        SensorKind::Magnetometer => results[0],
-        SensorKind::Gyrometer => results[1],
-        SensorKind::Accelerometer => results[2],
-    };
-
-    // Solve one or both methods for the current step, one after the other in the worker.
-    let solve = move |methods: Vec<Method>| {
-        let Some(kind) = step.get_untracked().kind() else {
-            return;
-        };
-        let rec = state.recording.with_value(|r| r.clone());
-        if rec.is_empty() {
-            set_solve_error.set(Some(
-                "the recording is empty: press Record, do the motion, press Stop, then Solve"
-                    .into(),
-            ));
-            return;
-        }
-        let c = match worker(client) {
-            Ok(c) => c,
-            Err(e) => {
-                set_solve_error.set(Some(e));
-                return;
-            }
-        };
-        set_solve_error.set(None);
-        running.set(true);
-        let draft = state.draft.get_untracked();
-        let data = Arc::new(RecordingData::from(&rec));
-        let target = results_of(kind);
-        leptos::task::spawn_local(async move {
-            let n = methods.len();
-            for (i, method) in methods.into_iter().enumerate() {
-                let job = job_for(kind, method, &data, &draft);
-                let label = format!("{} {}", method.as_str(), kind.name());
-                progress.set(Some((i as f64 / n as f64, format!("{label}: starting"))));
-                let r = match job {
-                    Err(e) => Err(e),
-                    Ok(job) => {
-                        let l = label.clone();
-                        c.run(job, move |f, stage| {
-                            progress.set(Some(((i as f64 + f) / n as f64, format!("{l}: {stage}"))))
-                        })
-                        .await
-                        .map_err(|e| e.to_string())
-                        .and_then(|res| outcome_of(kind, res))
-                    }
-                };
-                let cancelled = matches!(&r, Err(e) if e.contains("cancelled"));
-                // The improved result (or the first one) goes straight into the calibration to save;
-                // "Use this result" switches to the other method.
-                if let Ok(o) = &r {
-                    if method == Method::Improved
-                        || state.draft.with_untracked(|d| d.get(kind).is_none())
-                    {
-                        let cal = o.calibration.clone();
-                        state.draft.update(|d| d.set(cal));
-                    }
-                }
-                target.update(|t| t[method_index(method)] = Some(r.map(Arc::new)));
-                if cancelled {
-                    break;
-                }
-            }
-            progress.set(None);
-            running.set(false);
-        });
-    };
-    let cancel = move |_| {
-        if let Some(c) = client.get_value() {
-            if let Err(e) = c.cancel() {
-                set_solve_error.set(Some(e.to_string()));
-            }
-        }
-    };
-    let use_result = move |kind: SensorKind, m: Method| {
-        let r = results_of(kind).get_untracked();
-        if let Some(Ok(o)) = &r[method_index(m)] {
-            let cal = o.calibration.clone();
-            state.draft.update(|d| d.set(cal));
-            set_notice.set(Some(format!(
-                "the {} {} result is in the calibration to save",
-                m.as_str(),
-                kind.name()
-            )));
-        }
-    };
-
-    let record = move |_| {
-        if state.recording_on.get_untracked() {
-            state.stop_recording();
-        } else {
-            state.start_recording();
-        }
-    };
-
-    // --- Magnetometer: live scatter with coverage, then before/after. ---
+    // --- Magnetometer: the live gauge (core's `live_mag_coverage`) over the step's recording, redrawn per
+    // frame, refitted about once a second while samples arrive. ---
     let live_scatter = NodeRef::<Canvas>::new();
     let live_view = RwSignal::new(View3d::default());
-    let live_quality = RwSignal::new(None::<super::calibrate_jobs::LiveMagQuality>);
     let last_fit = StoredValue::new(0.0f64);
-    let live_centers = StoredValue::new(super::calibrate_jobs::region_centers());
+    let centers = StoredValue::new(super::calibrate_jobs::region_centers());
     Effect::new(move |_| {
         state.frame.track();
+        state.recording_version.track();
         let view = live_view.get();
         if step.get() != Step::Mag {
             return;
         }
+        let rid = state.recording_id.get_untracked();
+        let ours = recording_counts_for(Step::Mag, cs.owner.get_untracked(), rid);
+        if cs.gauge_for.get_value() != Some(rid) {
+            cs.gauge.set_value(LiveMagCoverage::new(FIELD_UT));
+            cs.gauge_for.set_value(Some(rid));
+            cs.gauge_view.set(None);
+            last_fit.set_value(0.0);
+        }
+        let now = js_sys::Date::now();
+        let samples = state.recording_len.get_untracked();
+        let changed = cs
+            .gauge_view
+            .with_untracked(|g| g.as_ref().map(|g| g.samples))
+            != Some(samples);
+        if ours && changed && now - last_fit.get_value() > 1000.0 {
+            last_fit.set_value(now);
+            let mut gauge = cs.gauge.get_value();
+            let n = state.recording.with_value(|r| {
+                let m = r.mag.as_deref().unwrap_or(&[]);
+                gauge.update(m);
+                m.len()
+            });
+            let c = gauge.coverage();
+            cs.gauge_view.set(Some(GaugeView {
+                regions: c.regions_covered(),
+                gaps_pct: c.gaps_pct(),
+                good_enough: c.good_enough(),
+                covered: c.covered(),
+                model: gauge.fit().map(|f| f.model),
+                fit: gauge.fit().map(|f| {
+                    (
+                        f.quality.spread_pct,
+                        f.quality.wobble_pct,
+                        f.quality.fit_error_pct,
+                    )
+                }),
+                samples: n.max(samples),
+            }));
+            cs.gauge.set_value(gauge);
+        }
         let Some(canvas) = live_scatter.get() else {
             return;
         };
-        let pts: Vec<Vector3<f64>> = state
+        let raw: Vec<Vector3<f64>> = state
             .live
             .with_value(|l| l.recent_mag.iter().copied().collect());
-        // Refit the quick live quality about once a second (main thread, a few hundred points).
-        let now = js_sys::Date::now();
-        if now - last_fit.get_value() > 1000.0 && pts.len() >= 50 {
-            last_fit.set_value(now);
-            live_quality.set(super::calibrate_jobs::live_mag_quality(&pts, FIELD_UT));
-        }
-        let q = live_quality.get_untracked();
-        let centers = live_centers.get_value();
-        let (sets, spec_center, radius, coverage);
-        match &q {
-            Some(q) => {
-                sets = [PointSet {
-                    name: "recent samples, quick-fit calibrated",
-                    color: "rgba(31,119,180,0.55)",
-                    points: &q.calibrated,
-                }];
-                spec_center = Vector3::zeros();
-                radius = Some(FIELD_UT);
-                coverage = Some(Coverage {
-                    centers: &centers,
-                    covered: &q.quality.coverage,
-                });
-            }
-            None => {
-                sets = [PointSet {
-                    name: "recent raw samples (fitting...)",
-                    color: "rgba(120,120,120,0.55)",
-                    points: &pts,
-                }];
-                spec_center =
-                    pts.iter().fold(Vector3::zeros(), |s, p| s + p) / pts.len().max(1) as f64;
-                radius = None;
-                coverage = None;
-            }
-        }
+        let g = cs.gauge_view.get_untracked().filter(|_| ours);
+        let c = centers.get_value();
+        let model = g.as_ref().and_then(|g| g.model);
+        let calibrated = model.map(|m| m.correct_all(&raw));
+        let sets = [PointSet {
+            name: if calibrated.is_some() {
+                "recent samples, quick-fit calibrated"
+            } else {
+                "recent raw samples"
+            },
+            color: if calibrated.is_some() {
+                "rgba(31,119,180,0.55)"
+            } else {
+                "rgba(120,120,120,0.55)"
+            },
+            points: calibrated.as_deref().unwrap_or(&raw),
+        }];
+        let center = if calibrated.is_some() {
+            Vector3::zeros()
+        } else {
+            raw.iter().fold(Vector3::zeros(), |s, p| s + p) / raw.len().max(1) as f64
+        };
         let spec = ScatterSpec {
             sets: &sets,
-            center: spec_center,
-            sphere_radius: radius,
-            coverage,
+            center,
+            sphere_radius: calibrated.as_ref().map(|_| FIELD_UT),
+            coverage: g.as_ref().map(|g| Coverage {
+                centers: &c,
+                covered: &g.covered,
+            }),
             unit: "uT",
         };
         let _ = draw_scatter(&canvas, &spec, &view, 4000);
@@ -292,23 +422,15 @@ pub fn CalibrateScreen() -> impl IntoView {
 
     let mag_after = NodeRef::<Canvas>::new();
     let after_view = RwSignal::new(View3d::default());
-    let mag_pick = RwSignal::new(Method::Improved);
     Effect::new(move |_| {
         let view = after_view.get();
-        let r = results[0].get();
-        let m = mag_pick.get();
-        state.recording_version.track();
+        let shown = cs.shown_result(SensorKind::Magnetometer);
         let Some(canvas) = mag_after.get() else {
             return;
         };
-        let o = r[method_index(m)]
-            .clone()
-            .or_else(|| r.iter().flatten().next().cloned());
-        let Some(Ok(o)) = o else { return };
-        let raw: Vec<Vector3<f64>> = state
-            .recording
-            .with_value(|r| r.mag.clone().unwrap_or_default());
-        let corrected = o.calibration.model.correct_all(&raw);
+        let Some(o) = shown else { return };
+        let raw: Vec<Vector3<f64>> = o.recording.mag.clone().unwrap_or_default();
+        let corrected = o.outcome.calibration.model.correct_all(&raw);
         let sets = [
             PointSet {
                 name: "raw (before)",
@@ -321,9 +443,9 @@ pub fn CalibrateScreen() -> impl IntoView {
                 points: &corrected,
             },
         ];
-        let centers = super::calibrate_jobs::region_centers();
-        let coverage = o.mag_quality.as_ref().map(|q| Coverage {
-            centers: &centers,
+        let c = centers.get_value();
+        let coverage = o.outcome.mag_quality.as_ref().map(|q| Coverage {
+            centers: &c,
             covered: &q.coverage,
         });
         let spec = ScatterSpec {
@@ -339,20 +461,14 @@ pub fn CalibrateScreen() -> impl IntoView {
     // --- Gyrometer: propagated vs measured magnetometer vector, before and after (figs 6.14-6.16). ---
     let gyr_before = NodeRef::<Canvas>::new();
     let gyr_after = NodeRef::<Canvas>::new();
-    let gyr_pick = RwSignal::new(Method::Improved);
     Effect::new(move |_| {
-        let r = results[1].get();
-        let m = gyr_pick.get();
+        let shown = cs.shown_result(SensorKind::Gyrometer);
         let draft = state.draft.get();
         state.recording_version.track();
         let (Some(cb), Some(ca)) = (gyr_before.get(), gyr_after.get()) else {
             return;
         };
-        let o = r[method_index(m)]
-            .clone()
-            .or_else(|| r.iter().flatten().next().cloned())
-            .and_then(|x| x.ok());
-        state.recording.with_value(|rec| {
+        let draw_on = |rec: &Recording| {
             let (Some(g), Some(mm)) = (rec.gyr.as_ref(), rec.mag.as_ref()) else {
                 return;
             };
@@ -391,15 +507,21 @@ pub fn CalibrateScreen() -> impl IntoView {
                 "Before: raw gyrometer propagates the magnetometer vector",
                 g,
             );
-            if let Some(o) = o {
-                let corrected = o.calibration.model.correct_all(g);
+            if let Some(o) = &shown {
+                let corrected = o.outcome.calibration.model.correct_all(g);
                 draw(&ca, "After: calibrated gyrometer", &corrected);
             }
-        });
+        };
+        // The result's own recording once solved; the current one before.
+        match &shown {
+            Some(o) => draw_on(o.recording.as_ref()),
+            None => state.recording.with_value(draw_on),
+        }
     });
 
-    // --- Accelerometer: still poses captured, and |a| before/after. ---
+    // --- Accelerometer: still poses captured on this step, and |a| before/after. ---
     let poses = RwSignal::new(Vec::<super::calibrate_jobs::PoseTick>::new());
+    let poses_ours = RwSignal::new(true);
     let last_detect = StoredValue::new(0.0f64);
     Effect::new(move |_| {
         state.frame.track();
@@ -412,36 +534,43 @@ pub fn CalibrateScreen() -> impl IntoView {
             return;
         }
         last_detect.set_value(now);
-        let p = state
-            .recording
-            .with_value(super::calibrate_jobs::detect_poses);
+        let ours = recording_counts_for(
+            Step::Acc,
+            cs.owner.get_untracked(),
+            state.recording_id.get_untracked(),
+        );
+        poses_ours.set(ours);
+        let p = if ours {
+            state
+                .recording
+                .with_value(super::calibrate_jobs::detect_poses)
+        } else {
+            Vec::new()
+        };
         poses.set(p);
     });
     let acc_plot = NodeRef::<Canvas>::new();
-    let acc_pick = RwSignal::new(Method::Improved);
     Effect::new(move |_| {
-        let r = results[2].get();
-        let m = acc_pick.get();
+        let shown = cs.shown_result(SensorKind::Accelerometer);
         state.recording_version.track();
         let Some(canvas) = acc_plot.get() else { return };
-        let o = r[method_index(m)]
-            .clone()
-            .or_else(|| r.iter().flatten().next().cloned())
-            .and_then(|x| x.ok());
-        state.recording.with_value(|rec| {
+        let draw_on = |rec: &Recording| {
             let Some(a) = rec.acc.as_ref() else { return };
             let before: Vec<[f64; 1]> = a.iter().map(|v| [v.norm()]).collect();
             let b = decimate(&rec.t_s, &before, 600);
-            let after = o.map(|o| {
-                o.calibration
-                    .model
-                    .correct_all(a)
-                    .iter()
-                    .map(|v| [v.norm()])
-                    .collect::<Vec<_>>()
-            });
-            let aft = after
-                .map(|x| decimate(&rec.t_s, &x, 600))
+            let aft = shown
+                .as_ref()
+                .map(|o| {
+                    let after: Vec<[f64; 1]> = o
+                        .outcome
+                        .calibration
+                        .model
+                        .correct_all(a)
+                        .iter()
+                        .map(|v| [v.norm()])
+                        .collect();
+                    decimate(&rec.t_s, &after, 600)
+                })
                 .unwrap_or_default();
             let spec = SeriesSpec {
                 title: "Norm of the accelerometer, before (pale) and after: 1 g when still",
@@ -465,16 +594,20 @@ pub fn CalibrateScreen() -> impl IntoView {
                     },
                 ],
             );
-        });
+        };
+        match &shown {
+            Some(o) => draw_on(o.recording.as_ref()),
+            None => state.recording.with_value(draw_on),
+        }
     });
 
     // --- Save. ---
-    let (save_name, set_save_name) = signal(String::from("my board"));
+    let save_name = cs.save_name;
     let save = move |_| {
         let mut set: CalibrationSet = state.draft.get_untracked();
         set.name = save_name.get_untracked().trim().to_string();
         if set.magnetometer.is_none() && set.gyrometer.is_none() && set.accelerometer.is_none() {
-            set_solve_error.set(Some(
+            cs.error.set(Some(
                 "nothing to save yet: solve at least one sensor and press \"Use this result\""
                     .into(),
             ));
@@ -483,21 +616,21 @@ pub fn CalibrateScreen() -> impl IntoView {
         match open_library().and_then(|mut l| l.save(&set)) {
             Ok(id) => {
                 state.library_version.update(|v| *v += 1);
-                set_solve_error.set(None);
-                set_notice.set(Some(format!(
+                cs.error.set(None);
+                cs.notice.set(Some(format!(
                     "saved as {id} ({}); select it in the Library to apply it to the live data",
                     set.name
                 )));
             }
-            Err(e) => set_solve_error.set(Some(e.to_string())),
+            Err(e) => cs.error.set(Some(e.to_string())),
         }
     };
 
-    let step_button = move |s: Step, label: &'static str, id: &'static str| {
+    let step_button = move |s: Step, id: &'static str| {
         view! {
             <button id=id class="step" class:current=move || step.get() == s
                 aria-current=move || (step.get() == s).then_some("step")
-                on:click=move |_| set_step.set(s)>{label}</button>
+                on:click=move |_| { step.set(s); cs.error.set(None); }>{s.label()}</button>
         }
     };
     let motion_button = move |m: Motion, label: &'static str| {
@@ -505,105 +638,123 @@ pub fn CalibrateScreen() -> impl IntoView {
             <button class="small" title="Make the simulated board do this motion" on:click=move |_| state.motion.set(m)>{label}</button>
         }
     };
-    let capture_bar = move || {
+    let capture_bar = move |here: Step| {
         view! {
             <div class="toolbar capture">
-                <button id="calibrate-record" class:recording=move || state.recording_on.get() on:click=record>
+                <button id="calibrate-record" class:recording=move || state.recording_on.get() on:click=move |_| record(state)>
                     {move || if state.recording_on.get() { "Stop" } else { "Record" }}
                 </button>
-                <span id="calibrate-samples">{move || format!("{} samples recorded", state.recording_len.get())}</span>
+                <span id="calibrate-samples">{move || {
+                    let n = state.recording_len.get();
+                    match recording_step(cs.owner.get(), state.recording_id.get()) {
+                        Some(s) if s != here => format!("no recording on this step yet (the current one, {n} samples, is step {})", s.label()),
+                        Some(_) => format!("{n} samples recorded on this step"),
+                        None => format!("{n} samples in the current recording"),
+                    }
+                }}</span>
             </div>
         }
     };
-    let solve_bar = move || {
+    let solve_bar = move |kind: SensorKind| {
+        let busy = move || cs.running(kind);
         view! {
             <div class="toolbar solve">
-                <button id="solve-both" disabled=move || running.get() on:click=move |_| solve(vec![Method::Thesis, Method::Improved])>"Solve: thesis and improved"</button>
-                <button id="solve-improved" disabled=move || running.get() on:click=move |_| solve(vec![Method::Improved])>"Solve: improved only"</button>
-                <button id="solve-thesis" disabled=move || running.get() on:click=move |_| solve(vec![Method::Thesis])>"Solve: thesis only"</button>
-                {move || progress.get().map(|(f, stage)| view! {
-                    <span class="progress">
-                        <progress id="solve-progress" max="1" value=f></progress>
-                        <span class="stage">{format!("{:.0}% {stage}", f * 100.0)}</span>
-                        <button id="solve-cancel" on:click=cancel>"Cancel"</button>
-                    </span>
+                <button id="solve-both" disabled=busy on:click=move |_| solve(state, &[Method::Thesis, Method::Improved])>"Solve: thesis and improved"</button>
+                <button id="solve-improved" disabled=busy on:click=move |_| solve(state, &[Method::Improved])>"Solve: improved only"</button>
+                <button id="solve-thesis" disabled=busy on:click=move |_| solve(state, &[Method::Thesis])>"Solve: thesis only"</button>
+                {move || busy().then(|| view! {
+                    <button id="solve-cancel" on:click=move |_| cancel(state, kind)>"Cancel"</button>
                 })}
             </div>
         }
     };
     let results_view = move |kind: SensorKind| {
-        let r = results_of(kind);
         view! {
             <div class="side-by-side">
-                {[Method::Thesis, Method::Improved].into_iter().map(|m| view! {
-                    <div class="result" data-method=m.as_str()>
-                        <h4>{format!("{} method", m.as_str())}</h4>
-                        {move || match r.get()[method_index(m)].clone() {
-                            None => view! { <p class="hint">"not solved yet"</p> }.into_any(),
-                            Some(Err(e)) => view! { <p class="error" role="alert">{e}</p> }.into_any(),
-                            Some(Ok(o)) => view! {
-                                <div class="solved">
-                                    {params_view(&o.calibration, &o)}
-                                    <button class="use-result" on:click=move |_| use_result(kind, m)>"Use this result"</button>
-                                </div>
-                            }.into_any(),
-                        }}
-                    </div>
-                }).collect_view()}
+                {result_box(state, kind, Method::Thesis)}
+                {result_box(state, kind, Method::Improved)}
             </div>
         }
     };
-    let pick = move |sig: RwSignal<Method>| {
+    let pick = move |kind: SensorKind| {
+        let sig = cs.picks[kind_index(kind)];
         view! {
             <label>"show after-plot for "
                 <select on:change=move |ev| sig.set(if event_target_value(&ev) == "thesis" { Method::Thesis } else { Method::Improved })>
-                    <option value="improved" selected=true>"improved"</option>
-                    <option value="thesis">"thesis"</option>
+                    <option value="improved" selected=move || sig.get() == Method::Improved>"improved"</option>
+                    <option value="thesis" selected=move || sig.get() == Method::Thesis>"thesis"</option>
                 </select>
             </label>
         }
     };
 
-    let mag_numbers = move || {
-        live_quality.get().map(|q| {
-            let q = q.quality;
-            view! {
-                <table class="numbers" id="mag-live-quality">
-                    <tr><td>"gaps"</td><td>{format!("{:.1} %", q.gaps_pct)}</td></tr>
-                    <tr><td>"variance (spread)"</td><td>{format!("{:.1} %", q.spread_pct)}</td></tr>
-                    <tr><td>"wobble"</td><td>{format!("{:.1} %", q.wobble_pct)}</td></tr>
-                    <tr><td>"fit error"</td><td>{format!("{:.1} %", q.fit_error_pct)}</td></tr>
-                    <tr><td>"sphere regions covered"</td><td>{format!("{} / {}", q.coverage.iter().filter(|c| **c).count(), q.coverage.len())}</td></tr>
-                </table>
+    let mag_gauge = move || {
+        let ours = recording_counts_for(Step::Mag, cs.owner.get(), state.recording_id.get());
+        if !ours {
+            return view! {
+                <p class="hint" id="mag-coverage-state">"The current recording was made on another step: press Record and tumble the board to measure its coverage here."</p>
+            }.into_any();
+        }
+        match cs.gauge_view.get() {
+            None => view! {
+                <p class="hint" id="mag-coverage-state">{move || if state.recording_on.get() {
+                    "Measuring the coverage: keep tumbling...".to_string()
+                } else {
+                    format!("Press Record and tumble the board: the gauge counts the sphere regions the field has pointed to (goal: gaps below {GOAL_GAPS_PCT:.0} %).")
+                }}</p>
+            }.into_any(),
+            Some(g) => {
+                let fit = g.fit;
+                view! {
+                    <div class="gauge">
+                        <p id="mag-coverage-state" class:good=g.good_enough class:keep-going=!g.good_enough role="status">
+                            {if g.good_enough {
+                                format!("Good enough to solve: {} of 100 regions, gaps {:.1} % (goal below {GOAL_GAPS_PCT:.0} %). Press Stop, then Solve; all 100 regions is better still.", g.regions, g.gaps_pct)
+                            } else {
+                                format!("Keep tumbling: {} of 100 regions, gaps {:.1} % (goal below {GOAL_GAPS_PCT:.0} %).", g.regions, g.gaps_pct)
+                            }}
+                        </p>
+                        <meter id="mag-coverage-meter" min="0" max="100" low="80" high="95" optimum="100" value=g.regions.to_string()
+                            aria-label="sphere regions covered"></meter>
+                        <table class="numbers" id="mag-live-quality">
+                            <tr><td>"sphere regions covered"</td><td id="mag-live-regions">{format!("{} / 100", g.regions)}</td></tr>
+                            <tr><td>"gaps"</td><td id="mag-live-gaps">{format!("{:.1} %", g.gaps_pct)}</td></tr>
+                            {fit.map(|(spread, wobble, err)| view! {
+                                <tr><td>"variance (spread), quick fit"</td><td>{format!("{spread:.1} %")}</td></tr>
+                                <tr><td>"wobble, quick fit"</td><td>{format!("{wobble:.1} %")}</td></tr>
+                                <tr><td>"fit error, quick fit"</td><td>{format!("{err:.1} %")}</td></tr>
+                            })}
+                        </table>
+                    </div>
+                }.into_any()
             }
-        })
+        }
     };
 
     view! {
         <section class="screen calibrate">
             <h2>"Calibrate"</h2>
             <nav class="steps">
-                {step_button(Step::Mag, "1. Magnetometer", "step-mag")}
-                {step_button(Step::Gyr, "2. Gyrometer", "step-gyr")}
-                {step_button(Step::Acc, "3. Accelerometer", "step-acc")}
-                {step_button(Step::Save, "4. Save", "step-save")}
+                {step_button(Step::Mag, "step-mag")}
+                {step_button(Step::Gyr, "step-gyr")}
+                {step_button(Step::Acc, "step-acc")}
+                {step_button(Step::Save, "step-save")}
             </nav>
-            {move || notice.get().map(|n| view! { <p class="notice" id="calibrate-notice">{n}</p> })}
-            {move || solve_error.get().map(|e| view! { <p class="error" role="alert" id="calibrate-error">{e}</p> })}
+            {move || cs.notice.get().map(|n| view! { <p class="notice" id="calibrate-notice">{n}</p> })}
+            {move || cs.error.get().map(|e| view! { <p class="error" role="alert" id="calibrate-error">{e}</p> })}
             {move || match step.get() {
                 Step::Mag => view! {
                     <div class="step-body" id="step-body-mag">
-                        <p>"Tumble the board slowly through every orientation, away from iron and electronics, until the sphere "
-                           "regions are all green and the gaps are below 10 %. "
+                        <p>{format!("Tumble the board slowly through every orientation, away from iron and electronics, until the gauge says \"good enough to solve\" (gaps below {GOAL_GAPS_PCT:.0} %, the sphere's regions turning green). ")}
                            {motion_button(Motion::Tumble, "Simulated board: tumble")}</p>
-                        {capture_bar()}
+                        {capture_bar(Step::Mag)}
                         <div class="row">
                             <ScatterCanvas id="mag-live-scatter" node_ref=live_scatter view=live_view />
-                            {mag_numbers}
+                            {mag_gauge}
                         </div>
-                        {solve_bar()}
+                        {solve_bar(SensorKind::Magnetometer)}
                         {results_view(SensorKind::Magnetometer)}
-                        {pick(mag_pick)}
+                        {pick(SensorKind::Magnetometer)}
                         <ScatterCanvas id="mag-before-after" node_ref=mag_after view=after_view />
                     </div>
                 }.into_any(),
@@ -615,10 +766,10 @@ pub fn CalibrateScreen() -> impl IntoView {
                         {move || state.draft.get().magnetometer.is_none().then(|| view! {
                             <p class="warning">"No magnetometer result is in use yet: solve step 1 and press \"Use this result\" first."</p>
                         })}
-                        {capture_bar()}
-                        {solve_bar()}
+                        {capture_bar(Step::Gyr)}
+                        {solve_bar(SensorKind::Gyrometer)}
                         {results_view(SensorKind::Gyrometer)}
-                        {pick(gyr_pick)}
+                        {pick(SensorKind::Gyrometer)}
                         <PlotCanvas id="gyr-before" node_ref=gyr_before />
                         <PlotCanvas id="gyr-after" node_ref=gyr_after />
                     </div>
@@ -628,16 +779,17 @@ pub fn CalibrateScreen() -> impl IntoView {
                         <p>"Hold the board still in one pose for two seconds, turn it to another pose, hold still again... "
                            "Each still pose is ticked off below. "
                            {motion_button(Motion::StaticPoses, "Simulated board: still poses")}</p>
-                        {capture_bar()}
+                        {capture_bar(Step::Acc)}
                         <div class="poses" id="acc-poses">
                             {move || {
                                 let p = poses.get();
                                 let distinct = p.iter().filter(|t| t.distinct).count();
                                 let (thesis, improved) = super::calibrate_jobs::POSES_NEEDED;
                                 let more = |need: usize| if distinct >= need { "enough".to_string() } else { format!("{} more", need - distinct) };
+                                let whose = if poses_ours.get() { "" } else { " on this step (the current recording was made on another step: press Record)" };
                                 view! {
                                     <p id="acc-pose-count">{format!(
-                                        "{distinct} distinct still poses captured: thesis method needs {thesis} ({}), improved needs {improved} ({})",
+                                        "{distinct} distinct still poses captured{whose}: thesis method needs {thesis} ({}), improved needs {improved} ({})",
                                         more(thesis), more(improved))}</p>
                                     <ul>{p.into_iter().map(|t| view! {
                                         <li class:distinct=t.distinct>{format!("{} {:.1} s still, a = ({:.2}, {:.2}, {:.2}) m/s^2",
@@ -646,9 +798,9 @@ pub fn CalibrateScreen() -> impl IntoView {
                                 }
                             }}
                         </div>
-                        {solve_bar()}
+                        {solve_bar(SensorKind::Accelerometer)}
                         {results_view(SensorKind::Accelerometer)}
-                        {pick(acc_pick)}
+                        {pick(SensorKind::Accelerometer)}
                         <PlotCanvas id="acc-before-after" node_ref=acc_plot />
                     </div>
                 }.into_any(),
@@ -661,7 +813,7 @@ pub fn CalibrateScreen() -> impl IntoView {
                                     .into_iter().filter(|(_, on)| *on).map(|(n, _)| n).collect();
                                 if parts.is_empty() { "nothing yet".to_string() } else { parts.join(", ") }
                             }}</p>
-                        <label>"Name "<input id="save-name" prop:value=save_name on:input=move |ev| set_save_name.set(event_target_value(&ev)) /></label>
+                        <label>"Name "<input id="save-name" prop:value=save_name on:input=move |ev| save_name.set(event_target_value(&ev)) /></label>
                         <label>"Board "<input prop:value=move || state.draft.get().board on:input=move |ev| { let b = event_target_value(&ev); state.draft.update(|d| d.board = b) } /></label>
                         <button id="save-calibration" on:click=save>"Save to the library"</button>
                     </div>

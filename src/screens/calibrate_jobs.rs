@@ -1,9 +1,12 @@
 //! What the Calibrate screen computes: the worker job for each sensor and method and how its result is
-//! read back; the quick live magnetometer fit and coverage shown while tumbling; the still-pose ticks of the
-//! accelerometer step.
+//! read back; whether a result visibly failed (and why, in one sentence); which recording belongs to which
+//! step; the still-pose ticks of the accelerometer step. (The live magnetometer coverage is the core's
+//! `live_mag_coverage`.)
 
-use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
-use imu_core::calibration::mag_quality::{region_centre, MagQuality};
+use imu_core::calibration::accel_calibration::THESIS_PSO_BOUND;
+use imu_core::calibration::mag_calibration::MagOptions;
+use imu_core::calibration::mag_quality::region_centre;
+use imu_core::calibration::sphere_coverage::REGIONS;
 use imu_core::calibration::static_detector::{detect_static, StaticOptions};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
 use imu_core::Recording;
@@ -21,9 +24,6 @@ pub const POSES_NEEDED: (usize, usize) = (6, 9);
 /// Two still poses closer than this are the same pose, deg (the core's `DISTINCT_POSE_DEG`).
 pub const DISTINCT_DEG: f64 = imu_core::calibration::accel_calibration::DISTINCT_POSE_DEG;
 
-/// Points used by the live fit (evenly thinned), enough for a stable ellipsoid, small enough for a frame.
-pub const LIVE_FIT_POINTS: usize = 600;
-
 /// One solved calibration, as the screen shows it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Outcome {
@@ -34,39 +34,151 @@ pub struct Outcome {
     pub mag_quality: Option<MagQualityData>,
 }
 
-/// The live magnetometer picture while the user tumbles the board: a quick improved fit of the recent
-/// samples and the quality of the data it calibrates.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LiveMagQuality {
-    pub quality: MagQuality,
-    /// The recent samples corrected by the quick fit, uT.
-    pub calibrated: Vec<Vector3<f64>>,
-    /// Fitted hard-iron offset, uT.
-    pub bias_ut: Vector3<f64>,
-}
-
-/// Unit vectors to the centres of the 100 sphere regions of `mag_quality`.
+/// Unit vectors to the centres of the 100 sphere regions of `sphere_coverage`.
 pub fn region_centers() -> Vec<Vector3<f64>> {
-    (0..100).map(region_centre).collect()
+    (0..REGIONS).map(region_centre).collect()
 }
 
-/// The quick live fit: the improved (ellipsoid) calibration of at most `LIVE_FIT_POINTS` of the recent
-/// samples, or `None` while the data cannot determine an ellipsoid yet (too few, one plane).
-pub fn live_mag_quality(points: &[Vector3<f64>], field_ut: f64) -> Option<LiveMagQuality> {
-    let step = (points.len() / LIVE_FIT_POINTS).max(1);
-    let thin: Vec<Vector3<f64>> = points.iter().step_by(step).copied().collect();
-    let opts = MagOptions {
-        method: Method::Improved,
-        field_ut,
-        ..MagOptions::default()
-    };
-    let r = calibrate_magnetometer(&thin, &opts, &mut imu_core::Silent).ok()?;
-    let calibrated = r.calibration.model.correct_all(&thin);
-    Some(LiveMagQuality {
-        quality: r.quality,
-        calibrated,
-        bias_ut: r.calibration.model.bias,
-    })
+/// The steps of the guided flow, in the thesis's order (fig. 5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Step {
+    #[default]
+    Mag,
+    Gyr,
+    Acc,
+    Save,
+}
+
+impl Step {
+    /// The sensor the step calibrates (none for Save).
+    pub fn kind(self) -> Option<SensorKind> {
+        match self {
+            Step::Mag => Some(SensorKind::Magnetometer),
+            Step::Gyr => Some(SensorKind::Gyrometer),
+            Step::Acc => Some(SensorKind::Accelerometer),
+            Step::Save => None,
+        }
+    }
+
+    /// The step of a sensor.
+    pub fn of(kind: SensorKind) -> Step {
+        match kind {
+            SensorKind::Magnetometer => Step::Mag,
+            SensorKind::Gyrometer => Step::Gyr,
+            SensorKind::Accelerometer => Step::Acc,
+        }
+    }
+
+    /// 0, 1, 2 for the sensor steps (the index of their results), 3 for Save.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// What the step buttons say.
+    pub fn label(self) -> &'static str {
+        match self {
+            Step::Mag => "1. Magnetometer",
+            Step::Gyr => "2. Gyrometer",
+            Step::Acc => "3. Accelerometer",
+            Step::Save => "4. Save",
+        }
+    }
+}
+
+/// Where the current recording was made: `Some(step)` when Record was pressed on that Calibrate step for
+/// the recording `current_id` (`owner` holds the recording id and step of the last Calibrate recording), `None`
+/// when it came from elsewhere (the Live screen's Record, an imported file).
+pub fn recording_step(owner: Option<(u64, Step)>, current_id: u64) -> Option<Step> {
+    owner.and_then(|(id, step)| (id == current_id).then_some(step))
+}
+
+/// Whether the current recording counts for `step` (its pose ticks, its sample counter): unless it was
+/// recorded on another Calibrate step.
+pub fn recording_counts_for(step: Step, owner: Option<(u64, Step)>, current_id: u64) -> bool {
+    recording_step(owner, current_id).is_none_or(|s| s == step)
+}
+
+/// White noise of a magnetometer recording over the field, percent: from second differences, which cancel
+/// the slow motion of a hand-turned board (noise of variance s^2 per axis gives 6 s^2 per axis in
+/// m[k+1] - 2 m[k] + m[k-1]). A right calibration's fit error (`MagQuality::fit_error_pct`, the rms radial
+/// error over B) is about this figure; `None` below 3 samples.
+pub fn mag_noise_pct(mag: &[Vector3<f64>], field_ut: f64) -> Option<f64> {
+    if mag.len() < 3 || field_ut <= 0.0 {
+        return None;
+    }
+    let sum: f64 = mag
+        .windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).norm_squared())
+        .sum();
+    let per_axis_var = sum / (mag.len() - 2) as f64 / (3.0 * 6.0);
+    let pct = per_axis_var.sqrt() / field_ut * 100.0;
+    pct.is_finite().then_some(pct)
+}
+
+/// A magnetometer fit error above max(2 x noise, noise + this) percent is a failed fit: the calibrated
+/// field is visibly not a sphere of radius B.
+pub const MAG_FIT_MARGIN_PCT: f64 = 1.5;
+
+/// Gaps at or above this (percent) make any magnetometer fit a guess beyond the directions visited.
+pub const MAG_FAIL_GAPS_PCT: f64 = 50.0;
+
+/// Why a solved result visibly failed, in one sentence, or `None` when nothing shows it failed.
+/// `mag_noise_pct` is the recording's magnetometer noise (`mag_noise_pct`), for the magnetometer's fit.
+pub fn failure_of(
+    kind: SensorKind,
+    method: Method,
+    outcome: &Outcome,
+    mag_noise_pct: Option<f64>,
+) -> Option<String> {
+    let model = &outcome.calibration.model;
+    if !(model.t.iter().all(|x| x.is_finite()) && model.bias.iter().all(|x| x.is_finite())) {
+        return Some("the solver returned numbers that are not finite".into());
+    }
+    match kind {
+        SensorKind::Magnetometer => {
+            let q = outcome.mag_quality.as_ref()?;
+            let noise = mag_noise_pct.unwrap_or(0.0);
+            let limit = (2.0 * noise).max(noise + MAG_FIT_MARGIN_PCT);
+            let bad_fit = q.fit_error_pct > limit;
+            let few = q.gaps_pct >= MAG_FAIL_GAPS_PCT;
+            match (bad_fit, few) {
+                (true, true) => Some(format!(
+                    "fit error {:.1} % (the noise explains {noise:.1} %) with {:.0} % gaps: the calibrated field is not a sphere and too few directions were recorded to make one",
+                    q.fit_error_pct, q.gaps_pct
+                )),
+                (true, false) => Some(format!(
+                    "fit error {:.1} % where the noise explains {noise:.1} %: the calibrated field is visibly not a sphere of {FIELD_UT} uT",
+                    q.fit_error_pct
+                )),
+                (false, true) => Some(format!(
+                    "{:.0} % gaps: too few directions were recorded for the fit to mean anything beyond them; tumble through more orientations",
+                    q.gaps_pct
+                )),
+                (false, false) => None,
+            }
+        }
+        SensorKind::Gyrometer => {
+            let moved = (model.t - nalgebra::Matrix3::identity()).abs().max();
+            (moved < 1e-9).then(|| {
+                "T_g is still the identity it started from: the solver learned no scale factor or misalignment".to_string()
+            })
+        }
+        SensorKind::Accelerometer if method == Method::Thesis => {
+            let edge = THESIS_PSO_BOUND * (1.0 - 1e-3);
+            let axes = ["x", "y", "z"];
+            if let Some(i) = (0..3).find(|&i| model.bias[i].abs() >= edge) {
+                return Some(format!(
+                    "bias_a,{} = {:.3} m/s^2 sits on the particle swarm's +-{THESIS_PSO_BOUND} bound: the search box ended the search, not a minimum",
+                    axes[i], model.bias[i]
+                ));
+            }
+            let k = model.t.try_inverse()?;
+            k.iter().any(|x| x.abs() >= edge).then(|| {
+                format!("an entry of K_a sits on the particle swarm's +-{THESIS_PSO_BOUND} bound: the search box ended the search, not a minimum")
+            })
+        }
+        SensorKind::Accelerometer => None,
+    }
 }
 
 /// One still pose found in the recording.
@@ -274,5 +386,157 @@ mod tests {
             }
             other => panic!("expected an accelerometer job, got {other:?}"),
         }
+    }
+
+    /// The app's simulated board: 60 s of tumble at 200 Hz, datasheet noise, the thesis's distortions.
+    fn tumble() -> Recording {
+        use imu_core::simulation::{simulate, Distortions, Noise, Scenario, SimConfig};
+        simulate(&SimConfig {
+            scenario: Scenario::Tumble,
+            seed: 1,
+            rate_hz: 200.0,
+            duration_s: 60.0,
+            noise: Noise::Datasheet,
+            distortions: Distortions::thesis(),
+            ..SimConfig::default()
+        })
+        .unwrap()
+        .recording
+    }
+
+    fn solve_mag(rec: &Recording) -> Outcome {
+        let data = RecordingData::from(rec);
+        let job = job_for(
+            SensorKind::Magnetometer,
+            Method::Improved,
+            &data,
+            &CalibrationSet::default(),
+        )
+        .unwrap();
+        let res = crate::worker::run_job(job, &mut imu_core::Silent).unwrap();
+        outcome_of(SensorKind::Magnetometer, res).unwrap()
+    }
+
+    /// The AK8963's 0.6 uT rms over 52.0854 uT is 1.15 %: the second differences find it under the tumble.
+    #[test]
+    fn the_magnetometer_noise_is_read_from_the_recording() {
+        let rec = tumble();
+        let pct = mag_noise_pct(rec.mag.as_ref().unwrap(), FIELD_UT).unwrap();
+        let truth = imu_core::simulation::MAG_NOISE_UT_RMS / FIELD_UT * 100.0;
+        assert!((pct - truth).abs() < 0.1 * truth, "{pct} vs {truth}");
+        assert!(mag_noise_pct(&[Vector3::zeros(); 2], FIELD_UT).is_none());
+    }
+
+    /// Issue 12 item 4: a result that visibly failed says why in one sentence; a good one is not flagged.
+    #[test]
+    fn failed_results_are_flagged_with_the_reason() {
+        let rec = tumble();
+        let mag = rec.mag.clone().unwrap();
+        let noise = mag_noise_pct(&mag, FIELD_UT);
+        // The improved fit of the whole tumble is right: not flagged.
+        let good = solve_mag(&rec);
+        let q = good.mag_quality.clone().unwrap();
+        assert!(q.fit_error_pct < 2.0 && q.gaps_pct <= 1.0, "{q:?}");
+        assert_eq!(
+            failure_of(SensorKind::Magnetometer, Method::Improved, &good, noise),
+            None
+        );
+        // The raw (uncalibrated) data is far from a sphere of B: flagged for its fit error.
+        let raw_q = imu_core::calibration::mag_quality::mag_quality(&mag, FIELD_UT);
+        let raw = Outcome {
+            calibration: SensorCalibration::new(
+                SensorKind::Magnetometer,
+                SensorModel::identity(),
+                CalibrationMeta::default(),
+            ),
+            passes: 0,
+            mag_quality: Some(MagQualityData {
+                spread_pct: raw_q.spread_pct,
+                gaps_pct: raw_q.gaps_pct,
+                wobble_pct: raw_q.wobble_pct,
+                fit_error_pct: raw_q.fit_error_pct,
+                coverage: raw_q.coverage,
+            }),
+        };
+        let why = failure_of(SensorKind::Magnetometer, Method::Thesis, &raw, noise).unwrap();
+        assert!(why.starts_with("fit error") && !why.contains(". "), "{why}");
+        // Eight seconds of tumbling leave most of the sphere unvisited: flagged for its gaps.
+        let mut short = Recording::default();
+        for i in 0..1600 {
+            short.push(rec.sample(i).unwrap()).unwrap();
+        }
+        let few = solve_mag(&short);
+        let why = failure_of(SensorKind::Magnetometer, Method::Improved, &few, noise).unwrap();
+        assert!(why.contains("% gaps"), "{why}");
+        // A gyrometer T still the identity, an accelerometer bias pinned on the thesis's PSO bound.
+        let g = Outcome {
+            calibration: cal(SensorKind::Gyrometer),
+            passes: 3,
+            mag_quality: None,
+        };
+        let why = failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None).unwrap();
+        assert!(why.contains("identity"), "{why}");
+        let moved = SensorModel::try_new(
+            nalgebra::Matrix3::identity() * 1.01,
+            Vector3::new(0.01, 0.0, 0.0),
+        )
+        .unwrap();
+        let g = Outcome {
+            calibration: SensorCalibration::new(
+                SensorKind::Gyrometer,
+                moved,
+                CalibrationMeta::default(),
+            ),
+            passes: 3,
+            mag_quality: None,
+        };
+        assert_eq!(
+            failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None),
+            None
+        );
+        let pinned =
+            SensorModel::try_new(nalgebra::Matrix3::identity(), Vector3::new(0.1, -2.0, 0.3))
+                .unwrap();
+        let a = Outcome {
+            calibration: SensorCalibration::new(
+                SensorKind::Accelerometer,
+                pinned,
+                CalibrationMeta::default(),
+            ),
+            passes: 100,
+            mag_quality: None,
+        };
+        let why = failure_of(SensorKind::Accelerometer, Method::Thesis, &a, None).unwrap();
+        assert!(why.contains("bias_a,y = -2.000"), "{why}");
+        let free = Outcome {
+            calibration: SensorCalibration::new(
+                SensorKind::Accelerometer,
+                moved,
+                CalibrationMeta::default(),
+            ),
+            ..a
+        };
+        assert_eq!(
+            failure_of(SensorKind::Accelerometer, Method::Thesis, &free, None),
+            None
+        );
+    }
+
+    /// Issue 12 item 4: the pose counter counts only a recording made on its own step (or one from
+    /// elsewhere: Live's Record, an imported file), never the magnetometer step's tumble.
+    #[test]
+    fn a_recording_belongs_to_the_step_it_was_made_on() {
+        // Recording 7 was started on the magnetometer step.
+        let owner = Some((7, Step::Mag));
+        assert_eq!(recording_step(owner, 7), Some(Step::Mag));
+        assert!(recording_counts_for(Step::Mag, owner, 7));
+        assert!(!recording_counts_for(Step::Acc, owner, 7));
+        // Recording 8 came from the Live screen or a file: it counts anywhere.
+        assert_eq!(recording_step(owner, 8), None);
+        assert!(recording_counts_for(Step::Acc, owner, 8));
+        assert!(recording_counts_for(Step::Acc, None, 0));
+        assert_eq!(Step::of(SensorKind::Accelerometer), Step::Acc);
+        assert_eq!(Step::Acc.kind(), Some(SensorKind::Accelerometer));
+        assert_eq!(Step::Save.index(), 3);
     }
 }

@@ -1,11 +1,13 @@
 //! The four screens (Live, Calibrate, Library, Position) and the glue between the app and its sample
-//! sources. `dead_reckoning`, `calibrate_jobs` and `position_jobs` are plain numerics and job building (tested natively); the rest needs a browser.
+//! sources. `dead_reckoning`, `calibrate_jobs`, `calibrate_state` and `position_jobs` are plain numerics, job
+//! building and state (tested natively); the rest needs a browser.
 
 pub mod dead_reckoning;
 
 #[cfg(target_arch = "wasm32")]
 pub mod calibrate;
 pub mod calibrate_jobs;
+pub mod calibrate_state;
 #[cfg(target_arch = "wasm32")]
 pub mod library;
 #[cfg(target_arch = "wasm32")]
