@@ -143,12 +143,20 @@ fn main() {
     println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | gamma |");
     println!("|---|---|---:|---:|---:|---:|---:|---:|");
     let mut out_ratios = Vec::new();
+    // Stance onsets within 10 % of the labels, on the walks (2018-02-09 is hand-carried, not a walk).
+    let (mut walks, mut onsets_ok) = (0, 0);
     for s in &sessions {
         let c = best_on(&|t| &all[t].session != s);
         for (t, tr) in all.iter().enumerate().filter(|(_, t)| &t.session == s) {
             let r = &results[c][t];
             let rt = ratio(c, t);
             out_ratios.push(rt);
+            let labelled = stance_onsets(&tr.data.zv);
+            if tr.session != "2018-02-09" {
+                walks += 1;
+                let off = (r.onsets as f64 - labelled as f64).abs() / labelled.max(1) as f64;
+                onsets_ok += usize::from(off <= 0.1);
+            }
             println!(
                 "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {:.2e} |",
                 tr.info.trial,
@@ -158,7 +166,7 @@ fn main() {
                 tr.info.best_error_m,
                 rt,
                 r.onsets,
-                stance_onsets(&tr.data.zv),
+                labelled,
                 r.gamma
             );
         }
@@ -166,7 +174,8 @@ fn main() {
     let worst = out_ratios.iter().cloned().fold(0.0, f64::max);
     let med = median(&mut out_ratios.clone());
     println!(
-        "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 1.2, worst <= 3)"
+        "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 1.2, worst <= 3); \
+         stance onsets within 10 % of the labels on {onsets_ok} of {walks} walking trials"
     );
     let all_c = best_on(&|_| true);
     let d = TrackOptions::default();

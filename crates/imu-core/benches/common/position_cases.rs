@@ -1,6 +1,7 @@
 //! The position throughput cases, shared by the native bench (`benches/position.rs`) and its wasm twin
-//! (`tests/wasm_bench_position.rs`, headless Chromium): the stance detector, the zero-velocity filter, the
-//! whole `track` facade and the thesis pipeline on one x-io NGIMU walk, each checked for a full-length
+//! (`tests/wasm_bench_position.rs`, headless Chromium): the stance detector, the zero-velocity filter
+//! forward only and with the RTS smoother, the whole `track` facade (smoothed and forward) and the thesis
+//! pipeline on one x-io NGIMU walk, each checked for a full-length
 //! result so the number is for correct work. `run` returns the table as text, in samples/s and times
 //! real time at 200 Hz (goal for the filter: at least 1000 x).
 
@@ -69,13 +70,32 @@ pub fn run(rec: &Recording, label: &str, reps: usize, inner: usize) -> String {
         )
         .map_or(0, |o| o.position_m.len())
     });
-    row("ZUPT error-state filter (15 states)", t, n);
-    for (name, method) in [
-        ("track(): detector + filter + summary", TrackMethod::Zupt),
-        ("track(): thesis pipeline", TrackMethod::Thesis),
+    row("ZUPT error-state filter (15 states), forward only", t, n);
+    let smooth = EskfOptions {
+        smooth: true,
+        ..EskfOptions::default()
+    };
+    let t = best_ms(reps, inner, || {
+        run_filter(&rec.t_s, acc, gyr, None, &stance, &smooth, &mut |_| true)
+            .map_or(0, |o| o.position_m.len() * usize::from(o.smoothed))
+    });
+    row("ZUPT filter + RTS smoother (forward-backward)", t, n);
+    for (name, method, smooth) in [
+        (
+            "track(): adaptive detector + smoothed filter + summary (default)",
+            TrackMethod::Zupt,
+            true,
+        ),
+        (
+            "track(): adaptive detector + forward filter + summary",
+            TrackMethod::Zupt,
+            false,
+        ),
+        ("track(): thesis pipeline", TrackMethod::Thesis, true),
     ] {
         let opts = TrackOptions {
             method,
+            smooth,
             ..TrackOptions::default()
         };
         let t = best_ms(reps, inner, || {

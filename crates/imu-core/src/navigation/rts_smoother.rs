@@ -2,107 +2,62 @@
 //! (`zupt_eskf`), for offline tracks (files and finished recordings), as Colomar, Nilsson & Handel 2012,
 //! "Smoothing for ZUPT-aided INSs", propose. Not in the thesis (its pipeline has no filter to smooth).
 //!
-//! The forward filter records, at every step k, its corrected covariance P_{k-1|k-1} before the
-//! prediction, the linearisation of Phi_k (rotation, [f]x, dt) and the correction u_k it injected into the
-//! nominal state at k (zero-velocity, heading and level-floor updates). Because the error state is reset
-//! to zero after every injection, the RTS recursion x_{k|N} = x_{k|k} + C_k (x_{k+1|N} - x_{k+1|k}),
-//! C_k = P_{k|k} Phi^T P_{k+1|k}^-1, becomes on the smoothed error d_k (relative to the filtered state):
+//! The RTS recursion x_{k|N} = x_{k|k} + C_k (x_{k+1|N} - x_{k+1|k}), C_k = P_{k|k} Phi^T P_{k+1|k}^-1,
+//! is run in its equivalent adjoint (modified Bryson-Frazier) form, which needs no inverse of P_{k+1|k}:
 //!
-//!   d_N = 0,   d_k = P_{k|k} Phi_{k+1}^T P_{k+1|k}^-1 (d_{k+1} + u_{k+1}),
+//!   lambda_N = 0,   x_{k|N} = x_{k|k} - P_{k|k} lambda_k,
+//!   lambda~_k = (I - K_k H_k)^T lambda_k - H_k^T S_k^-1 y_k   (per update at k, last one first),
+//!   lambda_{k-1} = Phi_k^T lambda~_k.
 //!
-//! with P_{k+1|k} recomputed from P_{k|k} (no inverse is formed: one Cholesky solve per sample). Position
-//! and velocity are corrected by d_k; the swing between two stances then leans on both stances, not only
-//! the one before it. The orientation output stays the forward filter's.
+//! H selects states (unit rows), so an update costs 15 x M, a step without one only Phi^T (sparse): the
+//! backward pass is cheaper than the forward one. Because the error state is reset to zero after every
+//! injection, x_{k|k} is the forward filter's nominal state and the correction -P_{k|k} lambda_k applies to
+//! it directly. The forward pass keeps the position and velocity rows of P_{k|k}, the linearisation of
+//! Phi_k and, per update, K, S^-1 y and the selected states. Position and velocity are smoothed; the
+//! orientation output stays the forward filter's.
 
-use crate::navigation::zupt_eskf::{propagate_cov, Cov15, EskfNoise, M3};
+use crate::navigation::zupt_eskf::{BA, BG, M3, P, TH, V};
 use nalgebra::Vector3;
 
-/// What one forward step leaves for the backward pass.
+/// The most states one update selects (zero velocity + zero angular rate).
+pub const MAX_M: usize = 6;
+
+/// What one Kalman update leaves for the backward pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UpdateRecord {
+    /// Error-state indices H selects (the first `m`).
+    pub idx: [usize; MAX_M],
+    pub m: usize,
+    /// Gain K (15 x m, row-major).
+    pub k: [[f64; MAX_M]; 15],
+    /// S^-1 y (m).
+    pub s_inv_y: [f64; MAX_M],
+}
+
+/// What one forward step k leaves for the backward pass.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepRecord {
-    /// Upper triangle (row-major, i <= j) of P_{k-1|k-1}.
-    pub p_prev: [f64; 120],
-    /// Linearisation of Phi_k: body -> world rotation, [f_world]x (m/s^2), step (s).
+    /// Position and velocity rows (6 x 15, row-major) of P_{k|k}.
+    pub p_rows: [[f64; 15]; 6],
+    /// Linearisation of Phi_k (the prediction from k-1 to k): body -> world rotation, [f_world]x (m/s^2),
+    /// step (s). Unused at k = 0.
     pub r: M3,
     pub fs: M3,
     pub dt_s: f64,
-    /// Correction injected into the nominal state at step k (error-state order).
-    pub u: [f64; 15],
+    /// This step's updates: `updates[first_update..first_update + n_updates]` of the history.
+    pub first_update: usize,
+    pub n_updates: usize,
 }
 
-/// The forward filter's history (`steps[k - 1]` is step k).
+/// The forward filter's history (`steps[k]` is step k).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct History {
     pub steps: Vec<StepRecord>,
-}
-
-pub(crate) fn pack(p: &Cov15) -> [f64; 120] {
-    let mut out = [0.0; 120];
-    let mut n = 0;
-    for i in 0..15 {
-        for j in i..15 {
-            out[n] = p[(i, j)];
-            n += 1;
-        }
-    }
-    out
-}
-
-fn unpack(u: &[f64; 120]) -> Cov15 {
-    let mut p = Cov15::zeros();
-    let mut n = 0;
-    for i in 0..15 {
-        for j in i..15 {
-            p[(i, j)] = u[n];
-            p[(j, i)] = u[n];
-            n += 1;
-        }
-    }
-    p
-}
-
-/// Solves A x = b in place for a symmetric positive definite 15 x 15 A (Cholesky); false when A is not
-/// positive definite (then b is left unusable).
-fn cholesky_solve(a: &mut Cov15, b: &mut [f64; 15]) -> bool {
-    // Lower factor in place (column-major storage: a[(i, j)], i >= j).
-    for j in 0..15 {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        if d.is_nan() || d <= 0.0 {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in (j + 1)..15 {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
-        }
-    }
-    for i in 0..15 {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[(i, k)] * b[k];
-        }
-        b[i] = s / a[(i, i)];
-    }
-    for i in (0..15).rev() {
-        let mut s = b[i];
-        for k in (i + 1)..15 {
-            s -= a[(k, i)] * b[k];
-        }
-        b[i] = s / a[(i, i)];
-    }
-    true
+    pub updates: Vec<UpdateRecord>,
 }
 
 /// y = Phi^T z for Phi = I + F dt of the error dynamics (blocks of `zupt_eskf::phi_vec`).
 fn phi_t(z: &[f64; 15], r: &M3, fs: &M3, dt: f64) -> [f64; 15] {
-    use crate::navigation::zupt_eskf::{BA, BG, P, TH, V};
     let mut y = *z;
     for i in 0..3 {
         y[V + i] += dt * z[P + i];
@@ -122,70 +77,119 @@ fn phi_t(z: &[f64; 15], r: &M3, fs: &M3, dt: f64) -> [f64; 15] {
 /// Backward pass: corrects the forward `position_m` (m) and `velocity_mps` (m/s) in place; the height
 /// (z) only when `smooth_height` (with level-floor resets the forward height is redefined at every
 /// stance, which the smoother cannot see: spreading its corrections backwards would undo the floor).
-/// Returns the number of steps whose predicted covariance could not be factorised (their correction is
-/// carried through unchanged; 0 on a healthy run).
+/// Returns false (and changes nothing) when the history does not cover the track.
 pub fn smooth(
     history: &History,
-    noise: &EskfNoise,
     smooth_height: bool,
     position_m: &mut [Vector3<f64>],
     velocity_mps: &mut [Vector3<f64>],
-) -> usize {
+) -> bool {
     let n = position_m.len().min(velocity_mps.len());
-    if n < 2 || history.steps.len() + 1 < n {
-        return 0;
+    if history.steps.len() < n {
+        return false;
     }
-    let mut d = [0.0f64; 15];
-    let mut failed = 0;
-    for k in (0..n - 1).rev() {
+    let h = if smooth_height { 1.0 } else { 0.0 };
+    let mut lambda = [0.0f64; 15];
+    for k in (0..n).rev() {
         let step = &history.steps[k];
-        let mut v = [0.0; 15];
-        for i in 0..15 {
-            v[i] = d[i] + step.u[i];
+        let mut d = [0.0; 6];
+        for (di, row) in d.iter_mut().zip(&step.p_rows) {
+            *di = -row.iter().zip(&lambda).map(|(a, b)| a * b).sum::<f64>();
         }
-        let p_kk = unpack(&step.p_prev);
-        let mut p_pred = p_kk;
-        propagate_cov(&mut p_pred, &step.r, &step.fs, step.dt_s, noise);
-        let mut z = v;
-        if !cholesky_solve(&mut p_pred, &mut z) {
-            failed += 1;
-            continue;
-        }
-        let w = phi_t(&z, &step.r, &step.fs, step.dt_s);
-        let mut next = [0.0; 15];
-        for (i, out) in next.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for (j, wj) in w.iter().enumerate() {
-                s += p_kk[(i, j)] * wj;
-            }
-            *out = s;
-        }
-        d = next;
-        let h = if smooth_height { 1.0 } else { 0.0 };
         position_m[k] += Vector3::new(d[0], d[1], h * d[2]);
         velocity_mps[k] += Vector3::new(d[3], d[4], h * d[5]);
+        if k == 0 {
+            break;
+        }
+        let ups = &history.updates[step.first_update..step.first_update + step.n_updates];
+        for u in ups.iter().rev() {
+            for a in 0..u.m {
+                let kt: f64 = (0..15).map(|i| u.k[i][a] * lambda[i]).sum();
+                lambda[u.idx[a]] -= kt + u.s_inv_y[a];
+            }
+        }
+        lambda = phi_t(&lambda, &step.r, &step.fs, step.dt_s);
     }
-    failed
+    true
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::navigation::strapdown::G_MPS2;
+    use crate::navigation::zupt_eskf::{run, EskfOptions};
 
+    /// Phi^T by blocks equals the transpose of the dense I + F dt.
     #[test]
-    fn cholesky_and_transpose_are_right() {
-        let m = Cov15::from_fn(|i, j| ((i * 31 + j * 17) % 11) as f64 - 5.0);
-        let mut a = m * m.transpose() + Cov15::identity();
-        let x: [f64; 15] = std::array::from_fn(|i| i as f64 - 7.0);
-        let xv = nalgebra::SVector::<f64, 15>::from_column_slice(&x);
-        let bv = a * xv;
-        let mut b: [f64; 15] = std::array::from_fn(|i| bv[i]);
-        assert!(cholesky_solve(&mut a, &mut b));
-        for i in 0..15 {
-            assert!((b[i] - x[i]).abs() < 1e-9, "{i}: {} vs {}", b[i], x[i]);
+    fn phi_transpose_matches_dense() {
+        let r: M3 = [[0.8, -0.6, 0.0], [0.6, 0.8, 0.0], [0.0, 0.0, 1.0]];
+        let fs: M3 = [[0.0, -9.7, 1.2], [9.7, 0.0, -0.4], [-1.2, 0.4, 0.0]];
+        let dt = 0.01;
+        let mut phi = nalgebra::SMatrix::<f64, 15, 15>::identity();
+        for i in 0..3 {
+            phi[(P + i, V + i)] = dt;
+            for j in 0..3 {
+                phi[(V + i, TH + j)] = -fs[i][j] * dt;
+                phi[(V + i, BA + j)] = -r[i][j] * dt;
+                phi[(TH + i, BG + j)] = -r[i][j] * dt;
+            }
         }
-        assert_eq!(unpack(&pack(&(m * m.transpose()))), m * m.transpose());
-        let mut neg = -Cov15::identity();
-        assert!(!cholesky_solve(&mut neg, &mut [1.0; 15]));
+        let z: [f64; 15] = std::array::from_fn(|i| (i as f64 * 0.7).sin());
+        let want = phi.transpose() * nalgebra::SVector::<f64, 15>::from_column_slice(&z);
+        let got = phi_t(&z, &r, &fs, dt);
+        for i in 0..15 {
+            assert!((got[i] - want[i]).abs() < 1e-12, "{i}");
+        }
+    }
+
+    /// A push along x between two still periods with a constant 0.3 m/s^2 error on the accelerometer during
+    /// the push only (a model error the filter cannot see beforehand): the forward velocity drifts through
+    /// the push and is corrected only when the stance comes; the smoothed one leans on both stances and is
+    /// closer to the truth throughout the push.
+    #[test]
+    fn smoothing_beats_the_forward_filter_on_a_disturbed_push() {
+        let dt = 0.005;
+        let (mut t, mut acc, mut gyr, mut still, mut truth) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        let mut v = 0.0;
+        for k in 0..1200 {
+            let ts = k as f64 * dt;
+            // Still 0-2 s, a 1 s push (sine acceleration, 0.5 m), still 3-6 s.
+            let push = (2.0..3.0).contains(&ts);
+            let a = if push {
+                std::f64::consts::PI * (std::f64::consts::TAU * (ts - 2.0)).sin()
+            } else {
+                0.0
+            };
+            t.push(ts);
+            acc.push(Vector3::new(a + if push { 0.3 } else { 0.0 }, 0.0, G_MPS2));
+            gyr.push(Vector3::zeros());
+            still.push(!(2.0..3.05).contains(&ts));
+            v += a * dt;
+            truth.push(v);
+        }
+        let err = |smooth: bool| {
+            let o = run(
+                &t,
+                &acc,
+                &gyr,
+                None,
+                &still,
+                &EskfOptions {
+                    smooth,
+                    ..EskfOptions::default()
+                },
+                &mut |_| true,
+            )
+            .unwrap();
+            assert_eq!(o.smoothed, smooth);
+            (400..610)
+                .map(|k| (o.velocity_mps[k].x - truth[k]).abs())
+                .sum::<f64>()
+                / 210.0
+        };
+        let (fwd, sm) = (err(false), err(true));
+        println!("mean velocity error during the push: forward {fwd} m/s, smoothed {sm} m/s");
+        assert!(sm < 0.5 * fwd, "smoothed {sm} m/s, forward {fwd} m/s");
     }
 }

@@ -17,6 +17,7 @@
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
 use crate::navigation::level_floor::{LevelFloor, LevelFloorOptions};
+use crate::navigation::rts_smoother::{self, StepRecord, UpdateRecord};
 use crate::navigation::strapdown::{self, NavState};
 use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -160,8 +161,8 @@ pub struct ZuptEskf {
     pub(crate) last_r: M3,
     pub(crate) last_fs: M3,
     pub(crate) last_dt: f64,
-    /// Sum of the corrections injected into the nominal state since the last prediction (error-state order).
-    pub(crate) injected: [f64; 15],
+    /// When recording for the smoother: the updates applied since the last prediction.
+    pub(crate) record: Option<Vec<UpdateRecord>>,
 }
 
 /// A 3 x 3 matrix as row arrays (plain loops stay fast whatever the optimisation level, e.g. the
@@ -303,7 +304,7 @@ impl ZuptEskf {
             last_r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             last_fs: [[0.0; 3]; 3],
             last_dt: 0.0,
-            injected: [0.0; 15],
+            record: None,
         }
     }
 
@@ -317,7 +318,6 @@ impl ZuptEskf {
         self.last_r = rows(&r);
         self.last_fs = rows(&fs);
         self.last_dt = dt_s;
-        self.injected = [0.0; 15];
         // P <- Phi P Phi^T + Q dt, with Phi P Phi^T = (Phi (Phi P)^T)^T, symmetric.
         let noise = self.opts.noise;
         propagate_cov(&mut self.p, &self.last_r, &self.last_fs, dt_s, &noise);
@@ -372,6 +372,22 @@ impl ZuptEskf {
                 p[i * 15 + j] = new;
             }
         }
+        if let Some(rec) = self.record.as_mut() {
+            let mut u = UpdateRecord {
+                idx: [0; rts_smoother::MAX_M],
+                m: M.min(rts_smoother::MAX_M),
+                k: [[0.0; rts_smoother::MAX_M]; 15],
+                s_inv_y: [0.0; rts_smoother::MAX_M],
+            };
+            for a in 0..u.m {
+                u.idx[a] = idx[a];
+                u.s_inv_y[a] = (0..M).map(|b| s_inv[a][b] * y[b]).sum();
+                for (uk, kk) in u.k.iter_mut().zip(&k) {
+                    uk[a] = kk[a];
+                }
+            }
+            rec.push(u);
+        }
         self.inject(&dx);
         true
     }
@@ -379,9 +395,6 @@ impl ZuptEskf {
     /// Adds the estimated error to the nominal state (the error is then reset to zero).
     fn inject(&mut self, dx: &SVector<f64, 15>) {
         let v3 = |at: usize| Vector3::new(dx[at], dx[at + 1], dx[at + 2]);
-        for (acc, d) in self.injected.iter_mut().zip(dx.iter()) {
-            *acc += d;
-        }
         self.nav.p_m += v3(P);
         self.nav.v_mps += v3(V);
         self.nav.q = UnitQuaternion::from_scaled_axis(v3(TH)) * self.nav.q;
@@ -416,8 +429,7 @@ impl ZuptEskf {
     /// height comes from model errors the filter cannot see, and a coupled update pushed them into tilt
     /// and accelerometer bias, which cost up to 0.5 m of horizontal error on the x-io walks.
     pub fn reset_height(&mut self, z_m: f64, sigma_m: f64) {
-        // Not recorded in `injected`: the reset redefines the height, it is no measurement for the
-        // smoother to spread backwards (that would carry the whole false climb to the start).
+        // Not recorded for the smoother: the reset redefines the height, it is no measurement.
         self.nav.p_m.z = z_m;
         for i in 0..15 {
             self.p[(P + 2, i)] = 0.0;
@@ -548,17 +560,19 @@ pub fn run(
     let mut floor = opts
         .level_floor
         .map(|lf| LevelFloor::new(lf, f.nav.p_m.z, still_at_start));
-    let mut history = crate::navigation::rts_smoother::History {
+    let mut history = rts_smoother::History {
         steps: Vec::with_capacity(if opts.smooth { n } else { 0 }),
+        updates: Vec::new(),
     };
+    if opts.smooth {
+        f.record = Some(Vec::new());
+        record_step(&mut history, &mut f);
+    }
     for k in 1..n {
         if k % 4096 == 0 && !report(k) {
             return None;
         }
         let dt = t_s[k] - t_s[k - 1];
-        let p_prev = opts
-            .smooth
-            .then(|| crate::navigation::rts_smoother::pack(&f.p));
         f.predict(&acc_mps2[k], &gyr_rad_s[k], dt);
         let still = stance.get(k).copied().unwrap_or(false);
         if let Some(fl) = floor.as_mut() {
@@ -581,35 +595,47 @@ pub fn run(
         out.position_m.push(f.nav.p_m);
         out.velocity_mps.push(f.nav.v_mps);
         out.orientation.push(f.nav.q);
-        if let Some(p_prev) = p_prev {
-            history
-                .steps
-                .push(crate::navigation::rts_smoother::StepRecord {
-                    p_prev,
-                    r: f.last_r,
-                    fs: f.last_fs,
-                    dt_s: f.last_dt,
-                    u: f.injected,
-                });
+        if opts.smooth {
+            record_step(&mut history, &mut f);
         }
     }
     if opts.smooth {
         if !report(n) {
             return None;
         }
-        crate::navigation::rts_smoother::smooth(
+        out.smoothed = rts_smoother::smooth(
             &history,
-            &opts.noise,
             opts.level_floor.is_none(),
             &mut out.position_m,
             &mut out.velocity_mps,
         );
-        out.smoothed = true;
     }
     out.bias_a = f.bias_a;
     out.bias_g = f.bias_g;
     out.position_sigma_m = (f.p[(0, 0)] + f.p[(1, 1)] + f.p[(2, 2)]).max(0.0).sqrt();
     Some(out)
+}
+
+/// Appends the step just finished (its P rows, Phi linearisation and updates) to the smoother's history.
+fn record_step(h: &mut rts_smoother::History, f: &mut ZuptEskf) {
+    let first_update = h.updates.len();
+    if let Some(rec) = f.record.as_mut() {
+        h.updates.append(rec);
+    }
+    let mut p_rows = [[0.0; 15]; 6];
+    for (i, row) in p_rows.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = f.p[(i, j)];
+        }
+    }
+    h.steps.push(StepRecord {
+        p_rows,
+        r: f.last_r,
+        fs: f.last_fs,
+        dt_s: f.last_dt,
+        first_update,
+        n_updates: h.updates.len() - first_update,
+    });
 }
 
 /// The samples used for the initial alignment: the whole first still run when the recording starts
