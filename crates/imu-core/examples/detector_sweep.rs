@@ -1,6 +1,8 @@
-//! How the stance detector's defaults were chosen: a sweep of the threshold gamma and the shortest still
-//! run over the real recordings of `tests/fixtures`, printing, for each setting, every figure that
-//! `tests/position_real.rs` asserts (x-io loop end points, PyShoe ARMSE, x-io stairs climb, straightness).
+//! A sweep of a fixed threshold gamma and the shortest still run over the real recordings of
+//! `tests/fixtures` (in-sample: how the old fixed defaults were chosen; the defaults are now the adaptive
+//! threshold picked by leave-one-session-out cross-validation, `benches/position_cv.rs`), printing, for
+//! each setting, the figures `tests/position_real.rs` asserts (x-io loop end points, PyShoe ARMSE, x-io
+//! stairs climb, straightness).
 //!
 //! `cargo run --release -p imu-core --example detector_sweep -- [--detector shoe|acc-variance|angular-rate]
 //!  [--min-still 0.02,0.04,...] [gamma ...]` (run from the repository root).

@@ -34,9 +34,11 @@ impl Detector {
         }
     }
 
-    /// The default threshold gamma of this detector, for the default noise figures and window, chosen on
-    /// the PyShoe and x-io recordings of `tests/fixtures` (foot-mounted walking) by a sweep of gamma and
-    /// the shortest still run: SHOE meets every target of `tests/position_real.rs` for gamma 4e4-5e4 with
+    /// A fixed threshold gamma of this detector, for the default noise figures and window: used by
+    /// `detect_stance` and as the fallback of `detect_stance_adaptive` when a recording's statistic has no
+    /// usable value (`track` chooses gamma from the recording: `adaptive_threshold.rs`). Historical: chosen
+    /// on the PyShoe and x-io recordings of `tests/fixtures` by a sweep of gamma and the shortest still run
+    /// (in-sample, hence replaced by the cross-validated adaptive choice): SHOE meets every target of `tests/position_real.rs` for gamma 4e4-5e4 with
     /// runs of 0.02-0.06 s, and the default sits in the middle of that region. Angular-rate energy meets
     /// them at 5e4. Acceleration moving variance (the weakest, as in Skog et al.) meets none with one
     /// setting; 300 is its best compromise.
