@@ -496,7 +496,18 @@ mod tests {
             assert_eq!(t.order, ChainOrder::Thesis);
             assert_eq!(t.steps[0].kind, SensorKind::Magnetometer);
             let rel_t = ttt_rel(&t.set.accelerometer.as_ref().unwrap().model.t, &d.acc.t);
-            println!("seed {seed}: thesis order: T_a T_a^T rel {rel_t:.2e}");
+            let tl = |c: Option<&SensorCalibration>| c.and_then(|c| c.delay).unwrap().lag_s;
+            let (tm, ta) = (
+                tl(t.set.magnetometer.as_ref()),
+                tl(t.set.accelerometer.as_ref()),
+            );
+            println!(
+                "seed {seed}: thesis order: T_a T_a^T rel {rel_t:.2e}, mag lag {:.2} ms, acc lag {:.2} ms; explained: {:?}",
+                tm * 1e3,
+                ta * 1e3,
+                g.meta.quality.iter().filter(|(k, _)| k.ends_with("explained")).collect::<Vec<_>>()
+            );
+            assert!((tm - 0.015).abs() < 1e-3 && (ta - 0.007).abs() < 1e-3);
             thesis.push(rel_t);
         }
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;

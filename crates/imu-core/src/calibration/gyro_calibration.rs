@@ -384,10 +384,13 @@ fn note_delay(r: &mut GyroResult, name: &str, d: &Result<DelayEstimate, Calibrat
             me.quality.insert(format!("{name}_lag_ms"), d.lag_s * 1e3);
             me.quality
                 .insert(format!("{name}_lag_std_ms"), d.std_s * 1e3);
+            me.quality
+                .insert(format!("{name}_lag_explained"), d.explained);
             me.notes.push_str(&format!(
-                "; {name} lags the gyrometer by {:.2} +- {:.2} ms",
+                "; {name} lags the gyrometer by {:.2} +- {:.2} ms ({:.0} % of its change explained)",
                 d.lag_s * 1e3,
-                d.std_s * 1e3
+                d.std_s * 1e3,
+                100.0 * d.explained
             ));
         }
         Err(CalibrationError::NeedSensor(_)) => {}

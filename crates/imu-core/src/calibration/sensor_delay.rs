@@ -44,6 +44,11 @@ pub struct DelayOptions {
     pub seed: u64,
     /// Half the baseline of the derivative (and of the gyro's average), s: h = this / dt samples (at least 1).
     pub half_span_s: f64,
+    /// Least share of the stream's change the turning must explain, 0..1 (over the turning samples; the
+    /// sensor's noise counts in the change, so a noisy magnetometer on slow turns explains less).
+    pub min_explained: f64,
+    /// Samples whose span-averaged gyro turns slower than this are left out, rad/s.
+    pub min_rate_rad_s: f64,
 }
 
 impl Default for DelayOptions {
@@ -54,6 +59,8 @@ impl Default for DelayOptions {
             resamples: 200,
             seed: 1,
             half_span_s: 0.02,
+            min_explained: 0.3,
+            min_rate_rad_s: 0.1,
         }
     }
 }
@@ -65,8 +72,11 @@ pub struct DelayEstimate {
     pub lag_s: f64,
     /// One standard deviation of the lag (block bootstrap), s.
     pub std_s: f64,
-    /// Samples that entered the correlation.
+    /// Samples that entered the fit.
     pub samples: usize,
+    /// Share of the stream's change (power of Dv) that the turning explains at the lag, 0..1: near 1 for a
+    /// vector that only turns; low when the accelerometer also feels the board's own acceleration.
+    pub explained: f64,
 }
 
 /// Catmull-Rom value of the gyro at fractional sample position `p` (sample j stands at position j).
@@ -246,6 +256,7 @@ pub fn estimate_lag(
     }
     let h = ((opts.half_span_s / dt).round() as usize).max(1);
     let max_k = (opts.max_lag_s / dt).ceil() as usize + 2 * h + 2;
+    let ws = span_mean(w, h);
     // (k, Dv_k, v_k) for samples whose baseline has no gap and whose shifted gyro exists.
     let dv: Vec<(usize, Vector3<f64>, Vector3<f64>)> = (max_k + 2..n.saturating_sub(max_k + 3))
         .filter(|&k| {
@@ -254,6 +265,8 @@ pub fn estimate_lag(
         })
         .map(|k| (k, (v[k + h] - v[k - h]) / (t_s[k + h] - t_s[k - h]), v[k]))
         .filter(|(_, d, b)| d.iter().chain(b.iter()).all(|x| x.is_finite()))
+        // Only where the board turns: still samples carry nothing but noise.
+        .filter(|&(k, _, _)| ws[k].norm() >= opts.min_rate_rad_s)
         .collect();
     if dv.len() < 50 {
         return Err(CalibrationError::Degenerate(
@@ -262,7 +275,6 @@ pub fn estimate_lag(
         ));
     }
     let segments = opts.segments;
-    let ws = span_mean(w, h);
     let seg_of: Vec<usize> = (0..dv.len()).map(|i| i * segments / dv.len()).collect();
     let mut buf = vec![Normal::zero(); segments];
     // Whole-sample shifts.
@@ -276,12 +288,15 @@ pub fn estimate_lag(
             best = (q, s as f64);
         }
     }
-    // A board that did not turn has nothing to align: the best shift must explain a good part of Dv's power.
+    // A board that did not turn has nothing to align, and a vector that is not world-fixed (the accelerometer
+    // while the board is carried about) does not follow the gyro: the best shift must explain most of Dv's power.
     let power: f64 = dv.iter().map(|(_, d, _)| d.norm_squared()).sum();
-    if !(power > 0.0 && best.0 > 0.05 * power) {
-        return Err(CalibrationError::Degenerate(
-            "the stream does not turn with the gyrometer, so no delay can be seen: turn the board while recording".into(),
-        ));
+    if !(power > 0.0 && best.0 >= opts.min_explained * power) {
+        return Err(CalibrationError::Degenerate(format!(
+            "the turning explains {:.0} % of the stream's change (at least {:.0} % needed), so no delay can be seen: turn the board in place, without moving it about",
+            if power > 0.0 { 100.0 * best.0.max(0.0) / power } else { 0.0 },
+            100.0 * opts.min_explained
+        )));
     }
     if best.1.abs() >= (reach - 1) as f64 {
         return Err(CalibrationError::Degenerate(format!(
@@ -314,7 +329,9 @@ pub fn estimate_lag(
             .collect()
     };
     let all: Vec<usize> = (0..segments).collect();
-    let lag = peak(&grid, &curve(&all));
+    let full = curve(&all);
+    let lag = peak(&grid, &full);
+    let explained = full.iter().cloned().fold(0.0, f64::max) / power;
     let mut rng = StdRng::seed_from_u64(opts.seed);
     let boots: Vec<f64> = (0..opts.resamples)
         .map(|_| {
@@ -331,6 +348,7 @@ pub fn estimate_lag(
         lag_s: lag * dt,
         std_s: var.sqrt() * dt,
         samples: dv.len(),
+        explained,
     })
 }
 
