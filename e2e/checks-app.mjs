@@ -451,6 +451,14 @@ export async function runAppChecks(h) {
       await context.close();
     }
   });
+  await check('app 10: the page wasm is under 1.5 MB (wasm-opt -Os in the release build)', async () => {
+    const wasm = fs.readdirSync(h.DIST).filter((f) => /^imu-lab-web-.*_bg\.wasm$/.test(f));
+    assert(wasm.length === 1, `page wasm files: ${wasm.join(', ')}`);
+    const bytes = fs.statSync(path.join(h.DIST, wasm[0])).size;
+    const worker = fs.statSync(path.join(h.DIST, 'worker_bg.wasm')).size;
+    assert(bytes < 1.5e6, `${wasm[0]} is ${bytes} bytes`);
+    return `page ${bytes} bytes, worker ${worker} bytes`;
+  });
 }
 
 // Everything on the page that is wider than the viewport, and every visible control outside it or too

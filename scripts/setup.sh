@@ -48,6 +48,16 @@ if [ "$want_trunk" = 1 ] && ! trunk --version 2>/dev/null | grep -q " $TRUNK_VER
   cargo install trunk --version "$TRUNK_VERSION" --locked --force
 fi
 
+# wasm-opt for Trunk's release build of the page (index.html: data-wasm-opt="s"; Trunk.toml names the version):
+# npm's binaryen package (binaryen compiled to wasm, run by node), linked into ~/.cargo/bin.
+BINARYEN_VERSION=132
+if [ "$want_trunk" = 1 ] && ! wasm-opt --version 2>/dev/null | grep -q "^wasm-opt version $BINARYEN_VERSION "; then
+  log "installing wasm-opt $BINARYEN_VERSION (npm binaryen)"
+  prefix="$HOME/.local/share/imu-lab/binaryen-$BINARYEN_VERSION"
+  npm install --no-audit --no-fund --prefix "$prefix" "binaryen@$BINARYEN_VERSION.0.0"
+  ln -sf "$prefix/node_modules/binaryen/bin/wasm-opt" "$HOME/.cargo/bin/wasm-opt"
+fi
+
 if [ "$want_browser" = 1 ] && { [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; }; then
   log "installing Debian chromium and chromium-driver"
   if [ "$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi
