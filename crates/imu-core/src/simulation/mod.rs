@@ -12,6 +12,7 @@ pub mod angle_signal;
 pub mod distortions;
 pub mod scripts;
 pub mod stop_and_go;
+pub mod thesis_figures;
 pub mod trajectory;
 
 pub use angle_signal::{AngleSignal, Segment};
