@@ -69,27 +69,20 @@ export async function runCalibrateChecks(h) {
     return `improved landed after ${landed.improved.toFixed(1)} s, thesis still running; gaps live ${liveGaps} %, solved ${solvedGaps} %`;
   });
 
-  await check('Calibrate 3: leaving Calibrate keeps the step and results, and the running solve reports on another tab', async () => {
+  await check('Calibrate 3: leaving Calibrate keeps the step and results, and a running solve reports on another tab', async () => {
+    await page.waitForSelector('.result[data-method="thesis"] .solved, .result[data-method="thesis"] .error', { timeout: 300000 });
+    // Solve the thesis method again and leave at once: the job keeps running and its end is announced on Live.
+    await page.click('#solve-thesis');
     await page.click('#tab-live');
     await page.waitForSelector('#live-acc', { timeout: 10000 });
-    await page.waitForTimeout(1500);
+    const msg = await waitFor(async () => {
+      const t = await page.locator('#board-messages').innerText().catch(() => '');
+      return /Calibrate: the thesis magnetometer solve/.test(t) ? t.split('\n').find((l) => /Calibrate:/.test(l)) : '';
+    }, 300000, 'the thesis result announced on Live');
     await page.click('#tab-calibrate');
     await page.waitForSelector('#step-body-mag', { timeout: 10000 });
     assert(await box(page, 'improved').locator('.solved').count() === 1, 'the improved result was lost');
-    const thesis = await box(page, 'thesis').innerText();
-    assert(/\d+%/.test(thesis) || /solved|Failed/.test(thesis), `the thesis solve was dropped: ${thesis}`);
-    // Leave again while the thesis EKF runs; its end is announced on the Live screen.
-    const running = await box(page, 'thesis').locator('.running').count();
-    await page.click('#tab-live');
-    let msg = 'finished before leaving';
-    if (running) {
-      msg = await waitFor(async () => {
-        const t = await page.locator('#board-messages').innerText().catch(() => '');
-        return /Calibrate: the thesis magnetometer solve/.test(t) ? t.split('\n').find((l) => /Calibrate:/.test(l)) : '';
-      }, 300000, 'the thesis result announced on Live');
-    }
-    await page.click('#tab-calibrate');
-    await page.waitForSelector('.result[data-method="thesis"] .solved, .result[data-method="thesis"] .error', { timeout: 10000 });
+    assert(await box(page, 'thesis').locator('.solved').count() === 1, `the thesis result was lost: ${await box(page, 'thesis').innerText()}`);
     // The step survives too.
     await page.click('#step-gyr');
     await page.click('#tab-library');
@@ -100,6 +93,8 @@ export async function runCalibrateChecks(h) {
   });
 
   await check('Calibrate 4: a failed result says why and is not offered as "Use this result"', async () => {
+    await page.click('#tab-calibrate');
+    await page.click('#step-mag');
     const thesis = box(page, 'thesis');
     const failed = await thesis.locator('.failed-reason').count();
     let detail;
@@ -109,23 +104,25 @@ export async function runCalibrateChecks(h) {
     } else {
       detail = 'thesis passed';
     }
-    // Two seconds of tumbling cannot determine the ellipsoid: the improved fit is flagged.
+    // Eight seconds of tumbling leave half the sphere unvisited: the fit is flagged (or refused outright).
     await page.click('#calibrate-record');
     await page.waitForTimeout(300);
     assert(await box(page, 'improved').locator('.stale').count() === 1, 'the old result is not marked stale after a new recording started');
-    await page.waitForTimeout(1200);
+    await page.waitForTimeout(7700);
     await page.click('#calibrate-record');
     await page.click('#solve-improved');
     await page.waitForSelector('.result[data-method="improved"] .solved:not(.stale), .result[data-method="improved"] .error', { timeout: 30000 });
     const imp = box(page, 'improved');
-    const reason = await imp.locator('.failed-reason').innerText();
-    assert(/gaps/.test(reason), reason);
+    const flagged = await imp.locator('.failed-reason').count();
+    const reason = flagged ? await imp.locator('.failed-reason').innerText() : await imp.locator('.error').innerText();
+    assert(flagged ? /gaps|fit error/.test(reason) : /cannot determine|plane/.test(reason), reason);
     assert(await imp.locator('button.use-result').count() === 0, 'a failed result offers "Use this result"');
     await shot('calibrate-failed');
-    return `${detail}; 1.5 s recording: ${reason.slice(0, 120)}`;
+    return `${detail}; 8 s recording: ${flagged ? 'flagged' : 'refused'}: ${reason.slice(0, 120)}`;
   });
 
   await check('Calibrate 4: the pose counter counts only the accelerometer step\'s own recording', async () => {
+    await page.click('#tab-calibrate');
     await page.click('#step-acc');
     await page.waitForTimeout(1200);
     const before = await page.locator('#acc-pose-count').innerText();
