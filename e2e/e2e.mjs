@@ -136,8 +136,9 @@ async function main() {
       await page.click('#step-mag');
       await page.waitForSelector('#mag-live-scatter');
       await page.click('#calibrate-record');
-      // Tumble long enough to cover the sphere (the simulated board tumbles by default).
-      await page.waitForTimeout(12000);
+      // Tumble until the gauge says the sphere is covered well enough to solve (the simulated board tumbles by
+      // default; about 45 s): a shorter recording's fit is flagged as failed and not put in the calibration.
+      await page.waitForSelector('#mag-coverage-state.good', { timeout: 90000 });
       const live = await inkedPixels(page, 'mag-live-scatter');
       assert(live > 500, `live scatter has ${live} inked pixels`);
       await page.click('#calibrate-record');
