@@ -471,3 +471,56 @@ async fn position_integrates_the_recording() {
     );
     assert!(inked(&find(&root, "#position-path")) > 300);
 }
+
+/// Issue 12 items 3-4: the Calibrate step and results belong to the app state: leaving the screen and
+/// coming back keeps them; a failed result shows its reason and offers no "Use this result".
+#[wasm_bindgen_test]
+async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why() {
+    use imu_lab_web::screens::calibrate_jobs::Outcome;
+    use imu_lab_web::screens::calibrate_state::{Slot, Solved};
+    use std::sync::Arc;
+    let shown = RwSignal::new(true);
+    let (root, state) =
+        mount(move || view! { {move || shown.get().then(|| view! { <CalibrateScreen /> })} });
+    sleep(30).await;
+    find(&root, "#step-acc").click();
+    sleep(30).await;
+    let solved = |t: Matrix3<f64>, failure: Option<&str>| {
+        Slot::Solved(Arc::new(Solved {
+            outcome: Outcome {
+                calibration: SensorCalibration::new(
+                    SensorKind::Accelerometer,
+                    SensorModel::try_new(t, Vector3::new(0.01, 0.02, 0.03)).unwrap(),
+                    CalibrationMeta::default(),
+                ),
+                passes: 7,
+                mag_quality: None,
+            },
+            failure: failure.map(str::to_string),
+            recording: Arc::new(Recording::default()),
+            recording_id: 0,
+            seconds: 0.3,
+        }))
+    };
+    state.calibrate.slots[2][1].set(solved(Matrix3::identity() * 1.01, None));
+    state.calibrate.slots[2][0].set(solved(
+        Matrix3::identity(),
+        Some("bias_a,y = -2.000 m/s^2 sits on the particle swarm's +-2 bound"),
+    ));
+    sleep(30).await;
+    // Another tab: the screen is gone.
+    shown.set(false);
+    sleep(30).await;
+    assert!(root.query_selector("#step-body-acc").unwrap().is_none());
+    assert!(!state.calibrate.shown.get_untracked());
+    // Back: the same step and both boxes.
+    shown.set(true);
+    sleep(50).await;
+    assert!(root.query_selector("#step-body-acc").unwrap().is_some());
+    let improved = text(&root, ".result[data-method=improved]");
+    assert!(improved.contains("Use this result") && improved.contains("solved in 0.3"), "{improved}");
+    let thesis = find(&root, ".result[data-method=thesis]");
+    assert!(thesis.class_name().contains("failed"), "{}", thesis.class_name());
+    assert!(text(&root, ".result[data-method=thesis] .failed-reason").contains("sits on the particle swarm"));
+    assert!(thesis.query_selector("button.use-result").unwrap().is_none());
+}
