@@ -3,7 +3,7 @@
 //! import, the library's active calibration, the default simulated source).
 //!
 //! URL query parameters (for demos and the benchmark): `?motion=tumble|static-poses|rotations|stop-and-go`,
-//! `rate=<Hz>` (simulated board), `tab=live|calibrate|library|position`.
+//! `rate=<Hz>` (simulated board), `tab=live|calibrate|library|position|thesis`.
 
 use leptos::prelude::*;
 
@@ -15,6 +15,7 @@ use crate::screens::library::{
 use crate::screens::live::LiveScreen;
 use crate::screens::position::PositionScreen;
 use crate::screens::source_glue::{self, SourceKind};
+use crate::screens::thesis::ThesisScreen;
 use crate::source::SerialState;
 use crate::state::{AppState, Distortion, Motion};
 
@@ -25,10 +26,17 @@ pub enum Tab {
     Calibrate,
     Library,
     Position,
+    Thesis,
 }
 
 impl Tab {
-    pub const ALL: [Tab; 4] = [Tab::Live, Tab::Calibrate, Tab::Library, Tab::Position];
+    pub const ALL: [Tab; 5] = [
+        Tab::Live,
+        Tab::Calibrate,
+        Tab::Library,
+        Tab::Position,
+        Tab::Thesis,
+    ];
 
     pub fn as_str(self) -> &'static str {
         match self {
@@ -36,6 +44,7 @@ impl Tab {
             Tab::Calibrate => "calibrate",
             Tab::Library => "library",
             Tab::Position => "position",
+            Tab::Thesis => "thesis",
         }
     }
 
@@ -45,6 +54,7 @@ impl Tab {
             Tab::Calibrate => "Calibrate",
             Tab::Library => "Library",
             Tab::Position => "Position",
+            Tab::Thesis => "Thesis ch. 6",
         }
     }
 }
@@ -291,6 +301,7 @@ pub fn App() -> impl IntoView {
                 Tab::Calibrate => view! { <CalibrateScreen /> }.into_any(),
                 Tab::Library => view! { <LibraryScreen /> }.into_any(),
                 Tab::Position => view! { <PositionScreen /> }.into_any(),
+                Tab::Thesis => view! { <ThesisScreen /> }.into_any(),
             }}
         </main>
     }

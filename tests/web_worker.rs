@@ -39,6 +39,7 @@ fn mag_job_in_wasm_recovers_the_thesis_bias_with_progress() {
         method: imu_core::Method::Improved,
         field_ut: 52.0854,
         max_passes: 300,
+        ekf_start: Default::default(),
     };
     let text = serde_json::to_string(&Request { id: 3, job }).unwrap();
     let mut out = Vec::new();
@@ -110,6 +111,7 @@ async fn client_round_trip_with_progress() {
                 method: imu_core::Method::Thesis,
                 field_ut: 50.0,
                 max_passes: 1,
+                ekf_start: Default::default(),
             },
             |_, _| {},
         )

@@ -240,6 +240,7 @@ pub fn job_for(
                 method,
                 field_ut: FIELD_UT,
                 max_passes,
+                ekf_start: Default::default(),
             })
         }
         // The thesis order (fig. 5.1): the gyrometer is calibrated against the magnetometer calibrated in

@@ -1,4 +1,4 @@
-//! The four screens (Live, Calibrate, Library, Position) and the glue between the app and its sample
+//! The five screens (Live, Calibrate, Library, Position, Thesis ch. 6) and the glue between the app and its sample
 //! sources. `dead_reckoning`, `calibrate_jobs`, `calibrate_state` and `position_jobs` are plain numerics, job
 //! building and state (tested natively); the rest needs a browser.
 
@@ -19,3 +19,5 @@ pub mod position_jobs;
 pub mod shared_worker;
 #[cfg(target_arch = "wasm32")]
 pub mod source_glue;
+#[cfg(target_arch = "wasm32")]
+pub mod thesis;

@@ -10,6 +10,7 @@ use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, 
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::navigation::position::track;
 use imu_core::progress::Progress;
+use imu_core::simulation::thesis_figures::thesis_figures;
 
 /// Runs `job`, reporting progress; the error is the sentence to show the user.
 ///
@@ -33,6 +34,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
             method,
             field_ut,
             max_passes,
+            ekf_start,
         } => {
             let rec = recording.into_recording().map_err(|e| e.to_string())?;
             let mag = rec.mag().map_err(|e| e.to_string())?;
@@ -40,6 +42,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
                 method,
                 field_ut,
                 max_passes,
+                ekf_start,
                 ..MagOptions::default()
             };
             let r = calibrate_magnetometer(mag, &opts, progress).map_err(|e| e.to_string())?;
@@ -177,6 +180,9 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
                 t_s: t.t_s,
             })
         }
+        Job::ThesisFigures { options } => Ok(JobResult::ThesisFigures {
+            figures: thesis_figures(&options, progress).map_err(|e| e.to_string())?,
+        }),
     }
 }
 
@@ -217,6 +223,7 @@ pub(crate) mod tests {
             method: Method::Improved,
             field_ut: 52.0854,
             max_passes: 300,
+            ekf_start: Default::default(),
         };
         let JobResult::Mag {
             calibration,
@@ -289,6 +296,41 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn thesis_figures_job_answers_twelve_figures() {
+        use imu_core::simulation::thesis_figures::FigureOptions;
+        let job = Job::ThesisFigures {
+            options: FigureOptions {
+                mag_passes: 5,
+                gyro_passes: 2,
+                max_points: 800,
+                ..FigureOptions::default()
+            },
+        };
+        // The job crosses postMessage as JSON text.
+        let text = serde_json::to_string(&job).unwrap();
+        assert_eq!(serde_json::from_str::<Job>(&text).unwrap(), job);
+        let mut last = 0.0;
+        let JobResult::ThesisFigures { figures } = run_job(job, &mut |f: f64, _: &str| {
+            last = f;
+            true
+        })
+        .unwrap() else {
+            panic!("a figures job answers ThesisFigures")
+        };
+        assert_eq!(last, 1.0);
+        assert_eq!(figures.figures.len(), 12);
+        assert_eq!(figures.figures[11].number, "6.12");
+        assert!(figures.figures.iter().all(|f| f.t_s.len() <= 800));
+        // 6.1: the improved fit brings the magnetometer x from tens of uT off to the 20 dB noise.
+        let f = &figures.figures[0];
+        let raw = f.traces.iter().find(|t| t.name == "raw").unwrap().rms_vs_ideal;
+        let imp = f.traces.last().unwrap().rms_vs_ideal;
+        assert!(raw > 8.0 && imp < 4.0, "raw {raw} improved {imp}");
+        let json = serde_json::to_string(&JobResult::ThesisFigures { figures }).unwrap();
+        assert!(serde_json::from_str::<JobResult>(&json).is_ok());
+    }
+
+    #[test]
     fn job_errors_are_sentences() {
         let no_mag = RecordingData {
             t_s: vec![0.0, 0.01],
@@ -300,6 +342,7 @@ pub(crate) mod tests {
             method: Method::Thesis,
             field_ut: 52.0854,
             max_passes: 10,
+            ekf_start: Default::default(),
         };
         let msg = run_job(job, &mut imu_core::Silent).unwrap_err();
         assert!(msg.contains("magnetometer"), "{msg}");

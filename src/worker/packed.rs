@@ -104,10 +104,10 @@ pub fn unpack(data: &[f64]) -> Result<RecordingData, PackError> {
 }
 
 impl Job {
-    /// The recording the job works on (every job but `Ping` has one).
+    /// The recording the job works on (every job but `Ping` and `ThesisFigures` has one).
     pub fn recording_mut(&mut self) -> Option<&mut RecordingData> {
         match self {
-            Job::Ping { .. } => None,
+            Job::Ping { .. } | Job::ThesisFigures { .. } => None,
             Job::CalibrateMag { recording, .. }
             | Job::CalibrateGyro { recording, .. }
             | Job::CalibrateAccel { recording, .. }

@@ -8,8 +8,10 @@
 //! page cancels by terminating the worker and spawning a fresh one (`WorkerClient::cancel`).
 
 use super::recording_data::RecordingData;
+use imu_core::calibration::mag_ekf::MagEkfStart;
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
 use imu_core::navigation::position::TrackOptions;
+use imu_core::simulation::thesis_figures::{FigureOptions, ThesisFigures};
 use serde::{Deserialize, Serialize};
 
 /// One job for the worker; `id` is chosen by the page and echoed in every response about it.
@@ -35,6 +37,9 @@ pub enum Job {
         field_ut: f64,
         /// Upper bound on passes over the data (thesis EKF: 300).
         max_passes: usize,
+        /// Where the thesis EKF starts (centroid by default; "as-printed" = 6.3.1's x0, which diverges there).
+        #[serde(default)]
+        ekf_start: MagEkfStart,
     },
     /// Gyrometer calibration (thesis EKF 5.21-5.27 or improved) from rotations; `variant` is
     /// "magnetometer" (needs `mag`), "gravity" (needs `acc`) or "static-bias".
@@ -68,6 +73,9 @@ pub enum Job {
         calibration: Option<CalibrationSet>,
         options: TrackOptions,
     },
+    /// The series of the thesis's figures 6.1-6.12 from the runs of `imu-lab reproduce`
+    /// (`imu_core::simulation::thesis_figures`); no recording: the worker simulates.
+    ThesisFigures { options: FigureOptions },
 }
 
 /// A job's result.
@@ -117,6 +125,8 @@ pub enum JobResult {
         /// The summary line as the CLI prints it, with the heading note when heading was unobservable.
         summary: String,
     },
+    /// Figures 6.1-6.12 and the notes on runs that failed or differ from the thesis.
+    ThesisFigures { figures: ThesisFigures },
 }
 
 /// `imu_core::calibration::mag_quality::MagQuality` as plain data (all in percent).

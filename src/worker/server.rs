@@ -162,6 +162,7 @@ mod tests {
             method: imu_core::calibration::Method::Improved,
             field_ut: 52.0854,
             max_passes: 50,
+            ekf_start: Default::default(),
         };
         let mut whole = Vec::new();
         let text = serde_json::to_string(&Request {
