@@ -13,6 +13,7 @@ import { serve } from './serve.mjs';
 import { launch, inkedPixels, colouredPixels } from './browser.mjs';
 import { runCalibrateChecks } from './checks-calibrate.mjs';
 import { runAppChecks } from './checks-app.mjs';
+import { runThesisChecks } from './checks-thesis.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
@@ -284,6 +285,7 @@ async function main() {
     const harness = { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors };
     await runCalibrateChecks(harness);
     await runAppChecks(harness);
+    await runThesisChecks(harness);
 
     await check('no uncaught error in the page', async () => {
       const serious = pageErrors.filter((e) => !/favicon/.test(e));
