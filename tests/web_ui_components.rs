@@ -138,8 +138,7 @@ async fn messages_fold_repeats_and_clear_by_cause() {
     sleep(30).await;
     let list = find(&root, "#board-messages");
     assert_eq!(list.get_attribute("aria-live").as_deref(), Some("polite"));
-    let items = root.query_selector_all("#board-messages li").unwrap();
-    assert_eq!(items.length(), 2, "{}", list.inner_html());
+    assert_eq!(list.child_element_count(), 2, "{}", list.inner_html());
     assert!(text(&root, "#board-messages").contains("MPU-9250 found"));
     assert!(
         text(&root, "#board-messages").contains("strictly increasing (3 times)"),
@@ -149,20 +148,10 @@ async fn messages_fold_repeats_and_clear_by_cause() {
     // A new recording clears the recording's messages.
     state.start_recording();
     sleep(30).await;
-    assert_eq!(
-        root.query_selector_all("#board-messages li")
-            .unwrap()
-            .length(),
-        1
-    );
+    assert_eq!(find(&root, "#board-messages").child_element_count(), 1);
     find(&root, "#board-messages li button.dismiss").click();
     sleep(30).await;
-    assert_eq!(
-        root.query_selector_all("#board-messages li")
-            .unwrap()
-            .length(),
-        0
-    );
+    assert_eq!(find(&root, "#board-messages").child_element_count(), 0);
 }
 
 /// A detached 640 x 200 canvas, like a Live plot's.
