@@ -15,7 +15,7 @@ pub fn num(v: f64) -> String {
     let a = v.abs();
     let s = if a == 0.0 {
         "0".to_string()
-    } else if a >= 10_000.0 || a < 0.001 {
+    } else if !(0.001..10_000.0).contains(&a) {
         format!("{v:.2e}")
     } else {
         let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
