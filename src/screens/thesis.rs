@@ -199,9 +199,9 @@ pub fn ThesisScreen() -> impl IntoView {
             </p>
             <div class="toolbar">
                 <label>"passes "
-                    <select id="thesis-passes" on:change=move |ev| set_quick.set(event_target_value(&ev) == "quick")>
-                        <option value="full" selected=true>"as the reproduction (mag EKF 300, gyro EKF 1000)"</option>
-                        <option value="quick">"quick look (mag EKF 30, gyro EKF 30)"</option>
+                    <select id="thesis-passes" style="max-width: 100%" on:change=move |ev| set_quick.set(event_target_value(&ev) == "quick")>
+                        <option value="full" selected=true>"as reproduced (EKF 300 / 1000)"</option>
+                        <option value="quick">"quick look (EKF 30 / 30)"</option>
                     </select>
                 </label>
                 <button id="thesis-run" disabled=move || running.get() on:click=run>"Run"</button>
