@@ -5,6 +5,7 @@
 pub mod adaptive_threshold;
 pub mod drift_budget;
 pub mod level_floor;
+pub mod motion_mode;
 pub mod position;
 pub mod pyshoe_score;
 pub mod rts_smoother;
