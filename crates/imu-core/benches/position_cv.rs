@@ -4,7 +4,8 @@
 //! optimised best (`trials.json`, thresholds tuned on each trial's own truth: an upper anchor).
 //!
 //! `cargo bench -p imu-core --bench position_cv` (release). For each held-out session the parameters are
-//! chosen on the other four sessions (lowest mean log ratio to PyShoe's best), then the held-out trials are
+//! chosen on the other four sessions (lowest mean log ratio to PyShoe's best plus mean |log| of detected over
+//! labelled stance onsets on the training walks), then the held-out trials are
 //! scored with them: those out-of-sample figures are the headline. The defaults in the code must be the
 //! choice on all 16 (the table says whether they are). Also: x-io's closed loops with the code defaults.
 
@@ -28,6 +29,9 @@ struct Candidate {
     /// Filter: zero-velocity pseudo-measurement sigma, m/s; accelerometer noise density, m/s^2/sqrt(Hz).
     zero_velocity_mps: f64,
     acc_noise: f64,
+    /// Filter start: alignment samples (0: the whole first still run), initial gyro bias from the start.
+    align_samples: usize,
+    gyro_bias_from_rest: bool,
 }
 
 impl Candidate {
@@ -41,6 +45,8 @@ impl Candidate {
                 ..d.adaptive
             },
             min_still_s: self.min_still_s,
+            align_samples: self.align_samples,
+            gyro_bias_from_rest: self.gyro_bias_from_rest,
             noise: imu_core::navigation::zupt_eskf::EskfNoise {
                 zero_velocity_mps: self.zero_velocity_mps,
                 acc_mps2_per_sqrt_hz: self.acc_noise,
@@ -51,13 +57,15 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, min still {:.2} s, zv {:.3} m/s, acc {:.3}",
+            "q {:.2}, margin {:.2}, window {:.1} s, min still {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}",
             self.quantile,
             self.margin_decades,
             self.window_s,
             self.min_still_s,
             self.zero_velocity_mps,
-            self.acc_noise
+            self.acc_noise,
+            self.align_samples,
+            if self.gyro_bias_from_rest { "rest" } else { "0" }
         )
     }
 }
@@ -87,14 +95,20 @@ fn main() {
                 for &min_still_s in &[0.02, 0.04] {
                     for &zero_velocity_mps in &[0.01, 0.003] {
                         for &acc_noise in &[0.01, 0.035] {
-                            grid.push(Candidate {
-                                quantile,
-                                margin_decades,
-                                window_s,
-                                min_still_s,
-                                zero_velocity_mps,
-                                acc_noise,
-                            });
+                            for (align_samples, gyro_bias_from_rest) in
+                                [(20, false), (20, true), (0, false), (0, true)]
+                            {
+                                grid.push(Candidate {
+                                    quantile,
+                                    margin_decades,
+                                    window_s,
+                                    min_still_s,
+                                    zero_velocity_mps,
+                                    acc_noise,
+                                    align_samples,
+                                    gyro_bias_from_rest,
+                                });
+                            }
                         }
                     }
                 }
@@ -121,12 +135,25 @@ fn main() {
         .collect();
     let elapsed = t0.elapsed().as_secs_f64();
     let ratio = |c: usize, t: usize| results[c][t].score.armse_m / all[t].info.best_error_m;
+    // Both goals of the issue count: the mean log ratio to PyShoe's best, plus the mean |log| of detected
+    // over labelled stance onsets on the training walks (the detector must find the stances, not only
+    // score well where a wrong count happens to help: without it the choice left out of the hand-carried
+    // session counted 63 onsets for 2 and scored 5.6x).
+    let onset_off = |c: usize, t: usize| {
+        let labelled = stance_onsets(&all[t].data.zv).max(1) as f64;
+        (results[c][t].onsets.max(1) as f64 / labelled).ln().abs()
+    };
     let cost = |c: usize, keep: &dyn Fn(usize) -> bool| {
         let v: Vec<f64> = (0..all.len())
             .filter(|&t| keep(t))
             .map(|t| ratio(c, t).ln())
             .collect();
+        let w: Vec<f64> = (0..all.len())
+            .filter(|&t| keep(t) && all[t].session != "2018-02-09")
+            .map(|t| onset_off(c, t))
+            .collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
+            + w.iter().sum::<f64>() / w.len().max(1) as f64
     };
     let best_on = |keep: &dyn Fn(usize) -> bool| {
         (0..grid.len())
@@ -186,6 +213,8 @@ fn main() {
         min_still_s: d.min_still_s,
         zero_velocity_mps: d.noise.zero_velocity_mps,
         acc_noise: d.noise.acc_mps2_per_sqrt_hz,
+        align_samples: d.align_samples,
+        gyro_bias_from_rest: d.gyro_bias_from_rest,
     };
     println!(
         "choice on all 16: {}; the code's defaults: {} ({})",

@@ -77,6 +77,13 @@ pub struct TrackOptions {
     pub zero_rate: bool,
     /// Floor of the initial gyro-bias uncertainty, rad/s (raised to the initial estimate's own scatter).
     pub gyr_bias_floor_rad_s: f64,
+    /// Initial alignment over at most this many samples of the first still run; 0: all of it
+    /// (`EskfOptions::align_samples`).
+    #[serde(default)]
+    pub align_samples: usize,
+    /// Initial gyro bias from the mean rate at the start (false: zero; `EskfOptions::gyro_bias_from_rest`).
+    #[serde(default)]
+    pub gyro_bias_from_rest: bool,
     /// Heading from the magnetometer where the field is clean: `None` = when a magnetometer calibration
     /// is given, `Some(true)` = whenever the recording has a magnetometer, `Some(false)` = never.
     pub magnetometer: Option<bool>,
@@ -108,14 +115,20 @@ impl Default for TrackOptions {
             detector_sigma_a_mps2: s.sigma_a_mps2,
             detector_sigma_w_rad_s: s.sigma_w_rad_s,
             min_still_s: s.min_still_s,
-            // 3 mm/s zero-velocity sigma (tighter than the filter's own 10 mm/s default): the
-            // leave-one-session-out choice over the PyShoe trials (`benches/position_cv.rs`).
+            // 10 mm/s zero-velocity sigma and 0.035 m/s^2/sqrt(Hz) accelerometer noise (PyShoe's 0.01 m/s
+            // and 0.5 m/s^2 per sample at 200 Hz): the leave-one-session-out choice over the PyShoe trials
+            // (`benches/position_cv.rs`).
             noise: EskfNoise {
-                zero_velocity_mps: 0.003,
+                zero_velocity_mps: 0.01,
+                acc_mps2_per_sqrt_hz: 0.035,
                 ..EskfNoise::default()
             },
             zero_rate: false,
             gyr_bias_floor_rad_s: EskfOptions::default().init_gyr_bias_rad_s,
+            // The whole first still run and a zero initial gyro bias (as PyShoe): the leave-one-session-out
+            // choice (`benches/position_cv.rs`); the mean rate of a foot's "still" start is no bias.
+            align_samples: 0,
+            gyro_bias_from_rest: false,
             magnetometer: None,
             level_floor: Some(LevelFloorOptions::default()),
             quadrature: Rule::Trapezoid,
@@ -144,6 +157,9 @@ impl TrackOptions {
             },
             // A hand may lift the board between stops: no floor is assumed.
             level_floor: None,
+            // A board on a table is truly still at the start: level over all of it, take the bias from it.
+            align_samples: 0,
+            gyro_bias_from_rest: true,
             ..TrackOptions::default()
         }
     }
@@ -291,6 +307,8 @@ pub fn track(
                 noise: opts.noise,
                 zero_rate: opts.zero_rate,
                 init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
+                align_samples: opts.align_samples,
+                gyro_bias_from_rest: opts.gyro_bias_from_rest,
                 level_floor: opts.level_floor,
                 smooth: opts.smooth,
                 ..EskfOptions::default()

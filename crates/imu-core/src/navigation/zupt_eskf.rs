@@ -94,6 +94,15 @@ pub struct EskfOptions {
     /// offline tracks; false: forward filter only (as a live track must be).
     #[serde(default)]
     pub smooth: bool,
+    /// Initial alignment over at most this many samples of the first still run (PyShoe: 20); 0: the
+    /// whole first still run (a longer average levels better when the start really is still).
+    #[serde(default)]
+    pub align_samples: usize,
+    /// Start the gyro bias at the mean rate over the first still run (false: at zero, as PyShoe). With
+    /// PyShoe's own labels it cost up to 9x PyShoe's error on its trials (a foot's "still" start rocks,
+    /// and that rate is then integrated as a false bias, a heading drift, for the whole walk).
+    #[serde(default)]
+    pub gyro_bias_from_rest: bool,
 }
 
 impl Default for EskfOptions {
@@ -110,6 +119,8 @@ impl Default for EskfOptions {
             mag_dip_tolerance_rad: 5.0_f64.to_radians(),
             level_floor: None,
             smooth: false,
+            align_samples: 0,
+            gyro_bias_from_rest: false,
         }
     }
 }
@@ -498,8 +509,10 @@ pub struct EskfTrack {
 }
 
 /// Runs the filter over a whole recording. `stance[k]` says sample k is still. The initial attitude is
-/// levelled from the mean specific force over the first still run (or the first 20 samples), the initial
-/// gyro bias is the mean rate over it. `mag_ut`, when given, is used for heading where clean.
+/// levelled from the mean specific force over the first still run (or the first 20 samples), capped at
+/// `align_samples`; the initial gyro bias is the mean rate over the first still run when
+/// `gyro_bias_from_rest`, else zero.
+/// `mag_ut`, when given, is used for heading where clean.
 /// `report(k)` is called every 4096 samples with the sample index; returning false stops the run
 /// (`None` is then returned).
 pub fn run(
@@ -515,32 +528,34 @@ pub fn run(
     if n == 0 {
         return Some(EskfTrack::default());
     }
-    let init = initial_window(stance, n);
+    let still_run = initial_window(stance, n);
+    let mut init = still_run.clone();
+    if opts.align_samples > 0 {
+        init.end = init.end.min(init.start + opts.align_samples);
+    }
     let len = init.len() as f64;
     let mean_a = acc_mps2[init.clone()].iter().sum::<Vector3<f64>>() / len;
     let still_at_start = stance.first().copied().unwrap_or(false);
-    let mean_g = if still_at_start {
-        gyr_rad_s[init.clone()].iter().sum::<Vector3<f64>>() / len
-    } else {
-        Vector3::zeros()
-    };
     let q0 = strapdown::initial_attitude(&mean_a, 0.0);
     let mut opts = *opts;
     if opts.g_from_rest && still_at_start && mean_a.norm() > 0.5 * opts.g_mps2 {
         opts.g_mps2 = mean_a.norm();
     }
-    let mut f = ZuptEskf::new(q0, mean_g, opts);
-    if still_at_start && init.len() > 1 {
-        // The initial gyro bias is the mean rate over the initial still period: its uncertainty is the
+    let mut f = ZuptEskf::new(q0, Vector3::zeros(), opts);
+    if still_at_start && opts.gyro_bias_from_rest && still_run.len() > 1 {
+        // The initial gyro bias is the mean rate over the whole first still run: its uncertainty is the
         // rate's scatter over sqrt(N), tripled because a "still" foot or hand is not perfectly still,
         // and never below the configured floor (bias instability).
-        let var = gyr_rad_s[init.clone()]
+        let m = still_run.len() as f64;
+        let mean_g = gyr_rad_s[still_run.clone()].iter().sum::<Vector3<f64>>() / m;
+        let var = gyr_rad_s[still_run.clone()]
             .iter()
             .map(|w| (w - mean_g).component_mul(&(w - mean_g)))
             .sum::<Vector3<f64>>()
-            / (len - 1.0);
+            / (m - 1.0);
+        f.bias_g = mean_g;
         for i in 0..3 {
-            let s = (3.0 * (var[i] / len).sqrt()).max(opts.init_gyr_bias_rad_s);
+            let s = (3.0 * (var[i] / m).sqrt()).max(opts.init_gyr_bias_rad_s);
             f.p[(BG + i, BG + i)] = s * s;
         }
     }
