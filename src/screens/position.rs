@@ -11,6 +11,8 @@ use leptos::html::Canvas;
 use leptos::prelude::*;
 use nalgebra::Vector3;
 
+use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
+
 use super::position_jobs::{plain_result, track_job, track_result, Algo, PositionResult};
 use super::shared_worker::worker;
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
@@ -27,7 +29,9 @@ pub fn PositionScreen() -> impl IntoView {
     let state = use_app_state();
     let (use_cal, set_use_cal) = signal(true);
     let (algo, set_algo) = signal(Algo::Zupt);
-    let (hand_held, set_hand_held) = signal(true);
+    // "auto" (chosen from the recording by `motion_mode::choose_mode`), "foot" or "hand".
+    let (mode, set_mode) = signal(String::from("auto"));
+    let (mode_reason, set_mode_reason) = signal(None::<String>);
     let (result, set_result) = signal(None::<Result<Arc<PositionResult>, String>>);
     let client = StoredValue::new_local(None::<WorkerClient>);
     let progress = RwSignal::new(None::<(f64, String)>);
@@ -53,10 +57,27 @@ pub fn PositionScreen() -> impl IntoView {
             set_result.set(Some(r.map(Arc::new)));
             return;
         };
+        let m = mode.get_untracked();
+        let hand_held = match m.as_str() {
+            "foot" => {
+                set_mode_reason.set(Some("foot-mounted: chosen by the user".into()));
+                false
+            }
+            "hand" => {
+                set_mode_reason.set(Some("moved by hand on a table: chosen by the user".into()));
+                true
+            }
+            _ => {
+                let c = state.recording.with_value(choose_mode);
+                let hand = c.as_ref().is_none_or(|c| c.mode == MotionMode::HandHeld);
+                set_mode_reason.set(c.map(|c| format!("auto: {}", c.reason)));
+                hand
+            }
+        };
         let job = measured("imu-lab:job-build", || {
             state
                 .recording
-                .with_value(|rec| track_job(rec, cal, method, hand_held.get_untracked()))
+                .with_value(|rec| track_job(rec, cal, method, hand_held))
         });
         let job = match job {
             Ok(j) => j,
@@ -184,9 +205,12 @@ pub fn PositionScreen() -> impl IntoView {
                         <option value="plain">"plain double integration"</option>
                     </select>
                 </label>
-                <label>
-                    <input type="checkbox" prop:checked=hand_held on:change=move |ev| set_hand_held.set(event_target_checked(&ev)) />
-                    " moved by hand on a table (else foot-mounted)"
+                <label>"mounting "
+                    <select id="position-mode" on:change=move |ev| set_mode.set(event_target_value(&ev))>
+                        <option value="auto" selected=true>"auto (from the recording)"</option>
+                        <option value="foot">"foot-mounted"</option>
+                        <option value="hand">"moved by hand on a table"</option>
+                    </select>
                 </label>
                 <label>
                     <input type="checkbox" prop:checked=use_cal on:change=move |ev| set_use_cal.set(event_target_checked(&ev)) />
@@ -201,6 +225,7 @@ pub fn PositionScreen() -> impl IntoView {
                     </span>
                 })}
             </div>
+            {move || mode_reason.get().map(|r| view! { <p class="hint" id="position-mode-reason">{r}</p> })}
             {summary}
             <div class="plots">
                 <PlotCanvas id="position-xyz" node_ref=pos />
