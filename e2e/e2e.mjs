@@ -14,6 +14,7 @@ import { launch, inkedPixels, colouredPixels } from './browser.mjs';
 import { runCalibrateChecks } from './checks-calibrate.mjs';
 import { runAppChecks } from './checks-app.mjs';
 import { runThesisChecks } from './checks-thesis.mjs';
+import { runPositionChecks } from './checks-position.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
@@ -286,6 +287,7 @@ async function main() {
     await runCalibrateChecks(harness);
     await runAppChecks(harness);
     await runThesisChecks(harness);
+    await runPositionChecks(harness);
 
     await check('no uncaught error in the page', async () => {
       const serious = pageErrors.filter((e) => !/favicon/.test(e));
