@@ -507,9 +507,20 @@ async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why(
     sleep(50).await;
     assert!(root.query_selector("#step-body-acc").unwrap().is_some());
     let improved = text(&root, ".result[data-method=improved]");
-    assert!(improved.contains("Use this result") && improved.contains("solved in 0.3"), "{improved}");
+    assert!(
+        improved.contains("Use this result") && improved.contains("solved in 0.3"),
+        "{improved}"
+    );
     let thesis = find(&root, ".result[data-method=thesis]");
-    assert!(thesis.class_name().contains("failed"), "{}", thesis.class_name());
-    assert!(text(&root, ".result[data-method=thesis] .failed-reason").contains("sits on the particle swarm"));
-    assert!(thesis.query_selector("button.use-result").unwrap().is_none());
+    assert!(
+        thesis.class_name().contains("failed"),
+        "{}",
+        thesis.class_name()
+    );
+    assert!(text(&root, ".result[data-method=thesis] .failed-reason")
+        .contains("sits on the particle swarm"));
+    assert!(thesis
+        .query_selector("button.use-result")
+        .unwrap()
+        .is_none());
 }

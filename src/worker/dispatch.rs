@@ -323,7 +323,12 @@ pub(crate) mod tests {
         assert!(figures.figures.iter().all(|f| f.t_s.len() <= 800));
         // 6.1: the improved fit brings the magnetometer x from tens of uT off to the 20 dB noise.
         let f = &figures.figures[0];
-        let raw = f.traces.iter().find(|t| t.name == "raw").unwrap().rms_vs_ideal;
+        let raw = f
+            .traces
+            .iter()
+            .find(|t| t.name == "raw")
+            .unwrap()
+            .rms_vs_ideal;
         let imp = f.traces.last().unwrap().rms_vs_ideal;
         assert!(raw > 8.0 && imp < 4.0, "raw {raw} improved {imp}");
         let json = serde_json::to_string(&JobResult::ThesisFigures { figures }).unwrap();

@@ -126,7 +126,9 @@ pub enum JobResult {
         summary: String,
     },
     /// Figures 6.1-6.12 and the notes on runs that failed or differ from the thesis.
-    ThesisFigures { figures: ThesisFigures },
+    ThesisFigures {
+        figures: ThesisFigures,
+    },
 }
 
 /// `imu_core::calibration::mag_quality::MagQuality` as plain data (all in percent).
