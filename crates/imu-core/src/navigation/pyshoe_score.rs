@@ -14,8 +14,8 @@
 //! Least squares (`track_metrics::align_least_squares`, every sample, rotation and translation) is kinder:
 //! it is reported beside, labelled, never as the headline.
 
-use crate::navigation::track_metrics::{align_least_squares, armse, Alignment};
-use nalgebra::{Rotation3, Vector3};
+use crate::navigation::track_metrics::{align_at_sample, align_least_squares, armse, Alignment};
+use nalgebra::Vector3;
 
 /// PyShoe's alignment distance, m (`align_plots(dist=0.8)`).
 pub const ALIGN_DIST_M: f64 = 0.8;
@@ -56,7 +56,7 @@ pub fn align_plots(est: &[Vector3<f64>], truth: &[Vector3<f64>]) -> (Alignment, 
         };
         return (id, 0);
     }
-    let (e0, t0) = (est[0], truth[0]);
+    let e0 = est[0];
     // d_i = |xy(est[i + 1] - est[0])|; ind = first i with d_i >= dist.
     let ind = (1..n)
         .find(|&j| (est[j] - e0).xy().norm() >= ALIGN_DIST_M)
@@ -64,22 +64,7 @@ pub fn align_plots(est: &[Vector3<f64>], truth: &[Vector3<f64>]) -> (Alignment, 
         .unwrap_or(FALLBACK_INDEX);
     // PyShoe would fail on a trial shorter than its fallback sample; we use the last one.
     let ind = ind.min(n - 1);
-    let a = (est[ind] - e0).xy();
-    let b = (truth[ind] - t0).xy();
-    let yaw = if a.norm() > 0.0 && b.norm() > 0.0 {
-        // sign(cross) * arccos(clamped cosine), as PyShoe: atan2 gives the same angle.
-        (a.x * b.y - a.y * b.x).atan2(a.dot(&b))
-    } else {
-        0.0
-    };
-    let r = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
-    (
-        Alignment {
-            yaw_rad: yaw,
-            translation_m: t0 - r * e0,
-        },
-        ind,
-    )
+    (align_at_sample(est, truth, ind), ind)
 }
 
 /// Scores a right-handed z-up track (`track_m`, one position per sample) against PyShoe's `vicon_m`.
@@ -100,6 +85,7 @@ pub fn score(track_m: &[Vector3<f64>], vicon_m: &[Vector3<f64>]) -> PyShoeScore 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Rotation3;
 
     /// A figure-of-eight walk of truth; the estimate is the truth reflected (y -> -y, as our right-handed
     /// track is against PyShoe's frame), turned by 0.9 rad and shifted: PyShoe's scoring undoes it exactly.

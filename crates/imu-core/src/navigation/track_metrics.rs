@@ -64,10 +64,22 @@ pub fn align_pyshoe(est: &[Vector3<f64>], truth: &[Vector3<f64>], dist_m: f64) -
             translation_m: Vector3::zeros(),
         };
     }
-    let (e0, t0) = (est[0], truth[0]);
+    let e0 = est[0];
     let ind = (0..n)
         .find(|&i| (est[i] - e0).xy().norm() >= dist_m)
         .unwrap_or((n - 1).min(300));
+    align_at_sample(est, truth, ind)
+}
+
+/// One-point alignment at sample `ind` (PyShoe's `align_plots` step): the estimate moved to start at the
+/// truth's start and turned about z so that its horizontal displacement at `ind` points the same way as the
+/// truth's (sign(cross) * arccos(cosine), written as atan2). Both slices must hold sample `ind`.
+pub(crate) fn align_at_sample(
+    est: &[Vector3<f64>],
+    truth: &[Vector3<f64>],
+    ind: usize,
+) -> Alignment {
+    let (e0, t0) = (est[0], truth[0]);
     let a = (est[ind] - e0).xy();
     let b = (truth[ind] - t0).xy();
     let yaw = if a.norm() > 0.0 && b.norm() > 0.0 {
