@@ -73,6 +73,7 @@ pub fn import_with(args: &Args, name: &str, bytes: &[u8]) -> Result<Imported, St
             recording: f.recording,
             format: Format::ImuTk(opts.sensor),
             notes: f.notes,
+            truth: None,
         });
     }
     if let Ok(t) = text {
@@ -83,6 +84,7 @@ pub fn import_with(args: &Args, name: &str, bytes: &[u8]) -> Result<Imported, St
                 recording: log.recording,
                 format: Format::MotionCal,
                 notes: log.notes,
+                truth: None,
             });
         }
         let first = t
@@ -96,6 +98,7 @@ pub fn import_with(args: &Args, name: &str, bytes: &[u8]) -> Result<Imported, St
                     recording: f.recording,
                     format: Format::ImuTk(sensor),
                     notes: f.notes,
+                    truth: None,
                 });
             }
         }

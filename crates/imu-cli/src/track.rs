@@ -134,5 +134,11 @@ pub fn run(args: Args) -> Result<(), String> {
         println!("stances: {} detected; {}", t.summary.stances, c.reason);
     }
     println!("{}", t.summary);
+    if let Some(truth) = &imported.truth {
+        match truth.compare(&t.position_m) {
+            Ok(c) => println!("{}", c.sentence()),
+            Err(e) => println!("not scored against the file's truth: {e}"),
+        }
+    }
     Ok(())
 }

@@ -4,6 +4,7 @@
 
 pub mod adaptive_threshold;
 pub mod drift_budget;
+pub mod ground_truth;
 pub mod level_floor;
 pub mod motion_mode;
 pub mod position;

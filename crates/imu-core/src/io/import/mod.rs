@@ -13,6 +13,7 @@ pub mod xio;
 
 use crate::io::recording::{Recording, RecordingError, Sample};
 use crate::io::recording_csv::{self, CsvError};
+use crate::navigation::ground_truth::GroundTruth;
 use thiserror::Error;
 
 /// Standard gravity, m/s^2 per g (the conversion every importer of g units uses).
@@ -67,6 +68,8 @@ pub struct Imported {
     pub format: Format,
     /// Sentences on conversions and repairs (dropped duplicate rows, assumed sample rate, raw units).
     pub notes: Vec<String>,
+    /// Ground truth the file carries, one position per sample (PyShoe's Vicon track), if any.
+    pub truth: Option<GroundTruth>,
 }
 
 /// Why a file could not be imported, said so the user knows what to do.
@@ -174,6 +177,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
             recording,
             format: Format::Canonical,
             notes: Vec::new(),
+            truth: None,
         });
     }
     if pyshoe::looks_like(line) {
@@ -182,9 +186,10 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
             recording: trial.recording,
             format: Format::PyShoe,
             notes: vec![format!(
-                "PyShoe trial: {} Vicon positions and zero-velocity labels kept by import::pyshoe::read; body z points down",
+                "PyShoe trial: {} Vicon positions kept as ground truth (the Position screen scores the track as PyShoe does); body z points down",
                 trial.vicon_m.len()
             )],
+            truth: Some(GroundTruth::pyshoe(&trial.vicon_m)),
         });
     }
     if xio::looks_like_cal_inertial_and_mag(line) {
@@ -193,6 +198,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
             recording: r.recording,
             format: Format::XioCalInertialAndMag,
             notes: r.notes,
+            truth: None,
         });
     }
     if xio::looks_like_ngimu(line) {
@@ -201,6 +207,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
             recording: r.recording,
             format: Format::XioNgimu,
             notes: r.notes,
+            truth: None,
         });
     }
     if imucal::looks_like_annotated(line) {
@@ -216,6 +223,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
                 ),
                 format!("parts: {}", names.join(", ")),
             ],
+            truth: None,
         });
     }
     if imucal::looks_like_ferraris(line) {
@@ -227,6 +235,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
                 "imucal Ferraris session: deg/s -> rad/s, t = sample / {} Hz; load the section list with import::imucal::read_ferraris",
                 imucal::FERRARIS_RATE_HZ
             )],
+            truth: None,
         });
     }
     if motioncal::looks_like(text) {
@@ -235,6 +244,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
             recording: r.recording,
             format: Format::MotionCal,
             notes: r.notes,
+            truth: None,
         });
     }
     if imu_tk::looks_like(line) {
@@ -250,6 +260,7 @@ pub fn import_any(file_name: &str, bytes: &[u8]) -> Result<Imported, ImportError
             recording: r.recording,
             format: Format::ImuTk(sensor),
             notes: r.notes,
+            truth: None,
         });
     }
     Err(ImportError::UnknownFormat {
