@@ -191,6 +191,11 @@ export async function runAppChecks(h) {
         }
         await page.screenshot({ path: path.join(h.OUT, `phone-${tab}.png`), fullPage: true });
       }
+      // The file source's import control sits in the header on every screen.
+      await page.selectOption('#source-kind', 'file');
+      await page.waitForTimeout(300);
+      report.push(await layoutProblems(page, 'file source'));
+      await page.selectOption('#source-kind', 'simulated');
       const problems = report.flatMap((r) => r.problems);
       assert(problems.length === 0, problems.slice(0, 4).join(' | '));
       return `${report.map((r) => `${r.where} ${r.width}px, ${r.controls} controls`).join('; ')} (library row "${name}")`;

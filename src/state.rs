@@ -164,6 +164,9 @@ pub struct AppState {
     pub recording_on: RwSignal<bool>,
     /// The recording (the last one made, or the imported file).
     pub recording: StoredValue<Recording>,
+    /// Ground truth the recording's file carried (a PyShoe trial's Vicon track), one position per sample;
+    /// `None` for recordings made here and files without truth.
+    pub truth: StoredValue<Option<imu_core::navigation::ground_truth::GroundTruth>>,
     /// Samples in `recording` (updated per batch).
     pub recording_len: RwSignal<usize>,
     /// Bumped when `recording` is replaced or finished (Stop, import).
@@ -201,6 +204,7 @@ impl AppState {
             source_name: RwSignal::new(String::new()),
             recording_on: RwSignal::new(false),
             recording: StoredValue::new(Recording::default()),
+            truth: StoredValue::new(None),
             recording_len: RwSignal::new(0),
             recording_version: RwSignal::new(0),
             recording_id: RwSignal::new(0),
@@ -271,6 +275,7 @@ impl AppState {
     pub fn start_recording(&self) {
         self.clear_messages(Topic::Recording);
         self.recording.set_value(Recording::default());
+        self.truth.set_value(None);
         self.recording_len.set(0);
         self.recording_id.update(|v| *v += 1);
         self.recording_on.set(true);
@@ -282,11 +287,16 @@ impl AppState {
         self.recording_version.update(|v| *v += 1);
     }
 
-    /// Replaces the recording (an imported file).
-    pub fn set_recording(&self, rec: Recording) {
+    /// Replaces the recording (an imported file) with the ground truth it carried, if any.
+    pub fn set_recording(
+        &self,
+        rec: Recording,
+        truth: Option<imu_core::navigation::ground_truth::GroundTruth>,
+    ) {
         self.recording_on.set(false);
         self.recording_len.set(rec.len());
         self.recording.set_value(rec);
+        self.truth.set_value(truth);
         self.recording_id.update(|v| *v += 1);
         self.recording_version.update(|v| *v += 1);
     }

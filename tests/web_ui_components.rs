@@ -398,7 +398,7 @@ async fn calibrate_steps_and_pose_ticks() {
             }
         }
     }
-    state.set_recording(rec);
+    state.set_recording(rec, None);
     find(&root, "#step-acc").click();
     sleep(50).await;
     state.touch();
@@ -438,7 +438,7 @@ async fn position_integrates_the_recording() {
         let a = if (1.5..3.5).contains(&t) { 0.5 } else { 0.0 };
         rec.push(sample(t, Vector3::new(a, 0.0, 9.80665))).unwrap();
     }
-    state.set_recording(rec);
+    state.set_recording(rec, None);
     let method: web_sys::HtmlSelectElement = find(&root, "#position-method").dyn_into().unwrap();
     method.set_value("plain");
     method

@@ -232,30 +232,38 @@ pub fn draw_series<const N: usize>(
 }
 
 /// Draws a path in a plane (e.g. the horizontal track x-y, m) with equal axis scales, its start marked
-/// with a circle and its end with a cross.
+/// with a circle and its end with a cross; `reference` (a name and its points, e.g. the file's ground
+/// truth) is drawn under it in grey, with a legend naming both.
 pub fn draw_path(
     canvas: &HtmlCanvasElement,
     title: &str,
     axis_names: (&str, &str),
     unit: &str,
     points: &[(f64, f64)],
+    reference: Option<(&str, &[(f64, f64)])>,
 ) -> Result<(), PlotError> {
     let root = root_of(canvas)?;
     let (w, h) = root.dim_in_pixel();
-    let finite: Vec<(f64, f64)> = points
+    let finite_of = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        pts.iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect()
+    };
+    let finite = finite_of(points);
+    let reference = reference.map(|(name, pts)| (name, finite_of(pts)));
+    let (mut x0, mut x1, mut y0, mut y1) = finite
         .iter()
-        .copied()
-        .filter(|p| p.0.is_finite() && p.1.is_finite())
-        .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = finite.iter().fold(
-        (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ),
-        |(a, b, c, d), p| (a.min(p.0), b.max(p.0), c.min(p.1), d.max(p.1)),
-    );
+        .chain(reference.iter().flat_map(|(_, r)| r.iter()))
+        .fold(
+            (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ),
+            |(a, b, c, d), p| (a.min(p.0), b.max(p.0), c.min(p.1), d.max(p.1)),
+        );
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (-1.0, 1.0, -1.0, 1.0);
     }
@@ -289,13 +297,27 @@ pub fn draw_path(
         .draw()
         .map_err(draw_err)?;
     // Long tracks are thinned to about two points per pixel of width.
-    let step = (finite.len() / (2 * w.max(1) as usize)).max(1);
+    let step_of = |n: usize| (n / (2 * w.max(1) as usize)).max(1);
+    if let Some((name, r)) = &reference {
+        let style = ShapeStyle::from(&CHANNEL_COLORS[3]).stroke_width(3);
+        chart
+            .draw_series(LineSeries::new(
+                r.iter().step_by(step_of(r.len())).copied(),
+                style,
+            ))
+            .map_err(draw_err)?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+    }
+    let style = ShapeStyle::from(&CHANNEL_COLORS[2]).stroke_width(2);
     chart
         .draw_series(LineSeries::new(
-            finite.iter().step_by(step).copied(),
-            ShapeStyle::from(&CHANNEL_COLORS[2]).stroke_width(2),
+            finite.iter().step_by(step_of(finite.len())).copied(),
+            style,
         ))
-        .map_err(draw_err)?;
+        .map_err(draw_err)?
+        .label("track")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
     if let (Some(&first), Some(&last)) = (finite.first(), finite.last()) {
         chart
             .draw_series([Circle::new(first, 5, CHANNEL_COLORS[1].filled())])
@@ -304,10 +326,22 @@ pub fn draw_path(
             .draw_series([Cross::new(last, 6, CHANNEL_COLORS[0].stroke_width(2))])
             .map_err(draw_err)?;
     }
+    if reference.is_some() {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.75))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font(("sans-serif", 11))
+            .draw()
+            .map_err(draw_err)?;
+    }
     root.present().map_err(draw_err)?;
-    super::alt_text::set_alt(
-        canvas,
-        &super::alt_text::path_alt(&format!("{title} ({unit})"), axis_names, &finite),
-    );
+    let mut alt = super::alt_text::path_alt(&format!("{title} ({unit})"), axis_names, &finite);
+    if let Some((name, r)) = &reference {
+        alt.push_str("; ");
+        alt.push_str(&super::alt_text::path_alt(name, axis_names, r));
+    }
+    super::alt_text::set_alt(canvas, &alt);
     Ok(())
 }

@@ -11,9 +11,12 @@ use leptos::html::Canvas;
 use leptos::prelude::*;
 use nalgebra::Vector3;
 
+use imu_core::navigation::ground_truth::TruthComparison;
 use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
 
-use super::position_jobs::{plain_result, track_job, track_result, Algo, PositionResult};
+use super::position_jobs::{
+    parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
+};
 use super::shared_worker::worker;
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
@@ -33,6 +36,24 @@ pub fn PositionScreen() -> impl IntoView {
     let (mode, set_mode) = signal(String::from("auto"));
     let (mode_reason, set_mode_reason) = signal(None::<String>);
     let (result, set_result) = signal(None::<Result<Arc<PositionResult>, String>>);
+    // The stance threshold box: empty chooses it from the recording.
+    let threshold_text = RwSignal::new(String::new());
+    // The track against the file's ground truth (PyShoe trials), scored as its source scores.
+    let truth = RwSignal::new(None::<Result<Arc<TruthComparison>, String>>);
+    // Sets the result and, where the recording's file carried ground truth, compares the track with it.
+    let finish = move |r: Result<PositionResult, String>| {
+        let cmp = r.as_ref().ok().and_then(|d| {
+            state.truth.with_value(|t| {
+                t.as_ref().map(|t| {
+                    t.compare(&d.position_m)
+                        .map(Arc::new)
+                        .map_err(|e| e.to_string())
+                })
+            })
+        });
+        truth.set(cmp);
+        set_result.set(Some(r.map(Arc::new)));
+    };
     let client = StoredValue::new_local(None::<WorkerClient>);
     let progress = RwSignal::new(None::<(f64, String)>);
     let running = RwSignal::new(false);
@@ -54,8 +75,16 @@ pub fn PositionScreen() -> impl IntoView {
             let r = state
                 .recording
                 .with_value(|rec| plain_result(rec, cal.as_ref()));
-            set_result.set(Some(r.map(Arc::new)));
+            finish(r);
             return;
+        };
+        let threshold = match parse_threshold(&threshold_text.get_untracked()) {
+            Ok(t) => t,
+            Err(e) => {
+                truth.set(None);
+                set_result.set(Some(Err(e)));
+                return;
+            }
         };
         let m = mode.get_untracked();
         let hand_held = match m.as_str() {
@@ -77,7 +106,7 @@ pub fn PositionScreen() -> impl IntoView {
         let job = measured("imu-lab:job-build", || {
             state
                 .recording
-                .with_value(|rec| track_job(rec, cal, method, hand_held))
+                .with_value(|rec| track_job(rec, cal, method, hand_held, threshold))
         });
         let job = match job {
             Ok(j) => j,
@@ -106,8 +135,17 @@ pub fn PositionScreen() -> impl IntoView {
                 })
                 .await
                 .map_err(|e| e.to_string())
-                .and_then(track_result);
-            set_result.set(Some(r.map(Arc::new)));
+                .and_then(track_result)
+                .map(|mut d| {
+                    if hand_held && threshold.is_none() {
+                        // `TrackOptions::hand_held` fixes gamma: say so rather than "given by the user".
+                        d.threshold_reason = Some(
+                            "the fixed threshold of the hand-on-a-table mode (a board on a table is truly still between pushes); type one to override it".into(),
+                        );
+                    }
+                    d
+                });
+            finish(r);
             progress.set(None);
             running.set(false);
         });
@@ -154,14 +192,33 @@ pub fn PositionScreen() -> impl IntoView {
             );
         }
         if let Some(c) = path.get() {
-            let pts: Vec<(f64, f64)> = d.position_m.iter().map(|p| (p.x, p.y)).collect();
-            let _ = draw_path(
-                &c,
-                "Path in the horizontal plane",
-                ("x (m)", "y (m)"),
-                "m",
-                &pts,
-            );
+            let xy = |v: &[Vector3<f64>]| v.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>();
+            match truth.get() {
+                Some(Ok(t)) => {
+                    let title = format!(
+                        "Path in the horizontal plane, aligned to the {} truth as its source aligns it",
+                        t.source.name()
+                    );
+                    let _ = draw_path(
+                        &c,
+                        &title,
+                        ("x (m)", "y (m)"),
+                        "m",
+                        &xy(&t.track_m),
+                        Some(("ground truth", &xy(&t.truth_m))),
+                    );
+                }
+                _ => {
+                    let _ = draw_path(
+                        &c,
+                        "Path in the horizontal plane",
+                        ("x (m)", "y (m)"),
+                        "m",
+                        &xy(&d.position_m),
+                        None,
+                    );
+                }
+            }
         }
     });
 
@@ -182,6 +239,11 @@ pub fn PositionScreen() -> impl IntoView {
                         <tr><td>"end position x, y, z"</td><td>{format!("{:.3}, {:.3}, {:.3} m", end.x, end.y, end.z)}</td></tr>
                     </table>
                     <p class="hint" id="position-summary-line">{d.summary.clone()}</p>
+                    {d.threshold_reason.clone().map(|r| view! { <p class="hint" id="position-threshold-reason">{format!("stance threshold: {r}")}</p> })}
+                    {move || truth.get().map(|t| match t {
+                        Ok(t) => view! { <p id="position-truth">{t.sentence()}</p> }.into_any(),
+                        Err(e) => view! { <p class="error" id="position-truth">{format!("not scored against the file's truth: {e}")}</p> }.into_any(),
+                    })}
                 </div>
             }
             .into_any()
@@ -212,6 +274,13 @@ pub fn PositionScreen() -> impl IntoView {
                         <option value="hand">"moved by hand on a table"</option>
                     </select>
                 </label>
+                <label>"stance threshold "
+                    <input id="position-threshold" type="text" inputmode="decimal" size="9" placeholder="auto"
+                        aria-describedby="position-threshold-help"
+                        prop:value=move || threshold_text.get()
+                        on:change=move |ev| threshold_text.set(event_target_value(&ev)) />
+                </label>
+                <span class="visually-hidden" id="position-threshold-help">"empty: chosen from the recording; a number such as 2.5e5 overrides it"</span>
                 <label>
                     <input type="checkbox" prop:checked=use_cal on:change=move |ev| set_use_cal.set(event_target_checked(&ev)) />
                     " apply the active calibration"

@@ -67,6 +67,8 @@ pub struct PositionResult {
     pub distance_m: f64,
     /// Distance of the last position from the first, m.
     pub end_to_start_m: f64,
+    /// The stance threshold the track used and why (the ZUPT filter and the thesis pipeline).
+    pub threshold_reason: Option<String>,
 }
 
 /// Length of a path, m.
@@ -77,13 +79,30 @@ pub fn path_length(p: &[Vector3<f64>]) -> f64 {
 const EMPTY: &str =
     "the recording is empty: record on the Live screen (try the stop-and-go motion), or import a file";
 
+/// The stance threshold box: empty (or "auto") chooses it from the recording; otherwise a positive
+/// number (the detector's dimensionless gamma, e.g. 2.5e5) overrides it.
+pub fn parse_threshold(text: &str) -> Result<Option<f64>, String> {
+    let t = text.trim();
+    if t.is_empty() || t.eq_ignore_ascii_case("auto") {
+        return Ok(None);
+    }
+    match t.parse::<f64>() {
+        Ok(g) if g.is_finite() && g > 0.0 => Ok(Some(g)),
+        _ => Err(format!(
+            "the stance threshold '{t}' is not a positive number: type one such as 2.5e5, or leave the box empty to choose it from the recording"
+        )),
+    }
+}
+
 /// The worker job tracking `rec` with `method`; the calibration (if any) is applied by the worker first.
-/// `hand_held`: the board is pushed by hand on a table (else it is foot-mounted).
+/// `hand_held`: the board is pushed by hand on a table (else it is foot-mounted). `threshold`: the stance
+/// detector's gamma (an override; `None` chooses it from the recording).
 pub fn track_job(
     rec: &Recording,
     calibration: Option<CalibrationSet>,
     method: TrackMethod,
     hand_held: bool,
+    threshold: Option<f64>,
 ) -> Result<Job, String> {
     if rec.is_empty() {
         return Err(EMPTY.into());
@@ -94,6 +113,9 @@ pub fn track_job(
         TrackOptions::default()
     };
     options.method = method;
+    if threshold.is_some() {
+        options.threshold = threshold;
+    }
     Ok(Job::Track {
         recording: RecordingData::from(rec),
         calibration,
@@ -111,6 +133,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
             distance_m,
             end_to_start_m,
             summary,
+            threshold,
             ..
         } => {
             if position_m.len() != t_s.len() || velocity_mps.len() != t_s.len() {
@@ -130,6 +153,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
                 summary,
                 distance_m,
                 end_to_start_m,
+                threshold_reason: threshold.map(|c| c.reason),
             })
         }
         other => Err(format!(
@@ -167,6 +191,7 @@ pub fn plain_result(
         acc_world: Some(d.acc_world),
         distance_m,
         end_to_start_m,
+        threshold_reason: None,
     })
 }
 
@@ -193,7 +218,7 @@ mod tests {
     fn a_track_job_round_trips_through_the_worker_code() {
         let rec = push();
         for algo in [Algo::Zupt, Algo::Thesis] {
-            let job = track_job(&rec, None, algo.track_method().unwrap(), true).unwrap();
+            let job = track_job(&rec, None, algo.track_method().unwrap(), true, None).unwrap();
             let Job::Track { options, .. } = &job else {
                 panic!("{job:?}")
             };
@@ -228,9 +253,43 @@ mod tests {
         }
     }
 
+    /// The threshold box: empty or "auto" chooses from the recording, a positive number overrides it,
+    /// and the override reaches the worker's track (its reason says so and the stances change).
+    #[test]
+    fn the_threshold_box_overrides_the_recordings_choice() {
+        assert_eq!(parse_threshold(""), Ok(None));
+        assert_eq!(parse_threshold(" Auto "), Ok(None));
+        assert_eq!(parse_threshold("2.5e5"), Ok(Some(2.5e5)));
+        for bad in ["-3", "0", "abc", "NaN", "inf"] {
+            let e = parse_threshold(bad).unwrap_err();
+            assert!(e.contains("leave the box empty"), "{bad}: {e}");
+        }
+        let rec = push();
+        let run = |threshold: Option<f64>| {
+            let job = track_job(&rec, None, TrackMethod::Zupt, false, threshold).unwrap();
+            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
+        };
+        let auto = run(None);
+        let reason = auto.threshold_reason.clone().unwrap();
+        assert!(!reason.contains("override"), "{reason}");
+        assert!(!auto.summary.contains("100% still"), "{}", auto.summary);
+        // A threshold above every value of the statistic: the whole push counts as one stance.
+        let forced = run(Some(1e12));
+        let reason = forced.threshold_reason.clone().unwrap();
+        assert!(
+            reason.contains("1.000e12") && reason.contains("override"),
+            "{reason}"
+        );
+        assert!(
+            forced.summary.contains(" 1 stances (100% still)"),
+            "{}",
+            forced.summary
+        );
+    }
+
     #[test]
     fn empty_recordings_and_wrong_answers_are_sentences() {
-        let e = track_job(&Recording::default(), None, TrackMethod::Zupt, true).unwrap_err();
+        let e = track_job(&Recording::default(), None, TrackMethod::Zupt, true, None).unwrap_err();
         assert!(e.contains("recording is empty"), "{e}");
         assert!(plain_result(&Recording::default(), None).is_err());
         let e = track_result(JobResult::Pong { echo: "x".into() }).unwrap_err();
@@ -243,6 +302,7 @@ mod tests {
             distance_m: 0.0,
             end_to_start_m: 0.0,
             summary: String::new(),
+            threshold: None,
         })
         .unwrap_err();
         assert!(e.contains("1 positions"), "{e}");

@@ -297,7 +297,7 @@ pub fn import_recording(state: AppState, file_name: &str, bytes: &[u8]) -> Resul
     state.live.update_value(|l| l.clear());
     state.reset_link();
     state.ingest_live_only(&samples);
-    state.set_recording(imported.recording);
+    state.set_recording(imported.recording, imported.truth);
     state.source_name.set(format!(
         "file: {file_name} ({}, {n} samples)",
         imported.format.name()

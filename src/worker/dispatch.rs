@@ -176,6 +176,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
                     Some(note) => format!("{}; {note}", t.summary),
                     None => t.summary.to_string(),
                 },
+                threshold: t.summary.threshold.clone(),
                 stance: t.stance,
                 t_s: t.t_s,
             })

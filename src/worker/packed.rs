@@ -294,6 +294,7 @@ mod tests {
             distance_m: 1.5,
             end_to_start_m: 1.25,
             summary: "zupt: 1.5 m".into(),
+            threshold: None,
         }
     }
 

@@ -124,6 +124,9 @@ pub enum JobResult {
         end_to_start_m: f64,
         /// The summary line as the CLI prints it, with the heading note when heading was unobservable.
         summary: String,
+        /// The stance detector's threshold and why (chosen from the recording, or the user's override).
+        #[serde(default)]
+        threshold: Option<imu_core::navigation::adaptive_threshold::ThresholdChoice>,
     },
     /// Figures 6.1-6.12 and the notes on runs that failed or differ from the thesis.
     ThesisFigures {

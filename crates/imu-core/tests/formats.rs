@@ -168,18 +168,35 @@ fn import_any_keeps_pyshoe_truth_and_scores_as_pyshoe() {
     let file = "pyshoe-vicon/2017-11-22-11-48-35.csv";
     let text = fixture(file);
     let imp = import::import_any(file, text.as_bytes()).unwrap();
-    let truth = imp.truth.as_ref().expect("the PyShoe trial's truth is kept");
+    let truth = imp
+        .truth
+        .as_ref()
+        .expect("the PyShoe trial's truth is kept");
     assert_eq!(truth.len(), imp.recording.len());
     let trial = pyshoe::read(&text).unwrap();
-    let t = track(&imp.recording, None, &TrackOptions::default(), &mut imu_core::Silent).unwrap();
+    let t = track(
+        &imp.recording,
+        None,
+        &TrackOptions::default(),
+        &mut imu_core::Silent,
+    )
+    .unwrap();
     let c = truth.compare(&t.position_m).unwrap();
     let s = imu_core::navigation::pyshoe_score::score(&t.position_m, &trial.vicon_m);
-    assert_eq!((c.armse_m, c.armse_least_squares_m), (s.armse_m, s.armse_least_squares_m));
+    assert_eq!(
+        (c.armse_m, c.armse_least_squares_m),
+        (s.armse_m, s.armse_least_squares_m)
+    );
     assert!(c.armse_m <= 1.2 * 0.029, "ARMSE {} m", c.armse_m);
     // The plotted truth is the Vicon track reflected (y -> -y), and the aligned track ends near it.
     assert_eq!(c.truth_m[100].y, -trial.vicon_m[100].y);
-    let end_gap = (c.track_m.last().unwrap() - c.truth_m.last().unwrap()).xy().norm();
-    assert!(end_gap < 0.15, "aligned end {end_gap} m from the truth's end");
+    let end_gap = (c.track_m.last().unwrap() - c.truth_m.last().unwrap())
+        .xy()
+        .norm();
+    assert!(
+        end_gap < 0.15,
+        "aligned end {end_gap} m from the truth's end"
+    );
     for file in ["xio-gait/short_walk.csv", "imucal/annotated_session.csv"] {
         let imp = import::import_any(file, fixture(file).as_bytes()).unwrap();
         assert!(imp.truth.is_none(), "{file}");

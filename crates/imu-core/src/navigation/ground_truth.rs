@@ -194,7 +194,9 @@ mod tests {
                 truth: 2000
             }
         );
-        assert!(e.to_string().contains("track the whole imported file again"));
+        assert!(e
+            .to_string()
+            .contains("track the whole imported file again"));
         assert_eq!(gt.compare(&[]).unwrap_err(), TruthError::Empty);
     }
 }

@@ -1,0 +1,74 @@
+// Runs one area's end-to-end checks alone (for working on them): `node e2e/run-one.mjs position`
+// (calibrate, app, thesis or position) against the `trunk build --release` output in DIST (default ../dist).
+// The full suite (e2e.mjs) is what the tests run.
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { serve } from './serve.mjs';
+import { launch } from './browser.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
+const OUT = path.resolve(process.env.OUT || path.join(here, '..', 'test-output', 'screenshots'));
+const TMP = path.resolve(path.join(OUT, '..', 'e2e-files'));
+const area = process.argv[2] || 'position';
+const modules = {
+  calibrate: ['./checks-calibrate.mjs', 'runCalibrateChecks'],
+  app: ['./checks-app.mjs', 'runAppChecks'],
+  thesis: ['./checks-thesis.mjs', 'runThesisChecks'],
+  position: ['./checks-position.mjs', 'runPositionChecks'],
+};
+if (!modules[area]) {
+  console.log(`unknown area '${area}': use one of ${Object.keys(modules).join(', ')}`);
+  process.exit(2);
+}
+
+let passed = 0;
+let failed = 0;
+async function check(name, fn) {
+  const t0 = Date.now();
+  try {
+    const detail = await fn();
+    passed++;
+    console.log(`ok   ${name}${detail ? ` (${detail})` : ''} [${Date.now() - t0} ms]`);
+  } catch (e) {
+    failed++;
+    console.log(`FAIL ${name}: ${e && e.message ? e.message.split('\n')[0] : e} [${Date.now() - t0} ms]`);
+  }
+}
+function assert(cond, msg) {
+  if (!cond) throw new Error(msg);
+}
+async function waitFor(fn, timeoutMs, what) {
+  const t0 = Date.now();
+  let last;
+  while (Date.now() - t0 < timeoutMs) {
+    last = await fn();
+    if (last) return last;
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  throw new Error(`timed out after ${timeoutMs} ms waiting for ${what} (last: ${JSON.stringify(last)})`);
+}
+
+fs.mkdirSync(OUT, { recursive: true });
+fs.mkdirSync(TMP, { recursive: true });
+const server = await serve(DIST);
+const browser = await launch();
+const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
+const page = await context.newPage();
+const pageErrors = [];
+page.on('pageerror', (e) => pageErrors.push(String(e)));
+const shot = (name) => page.screenshot({ path: path.join(OUT, `${name}.png`), fullPage: true });
+try {
+  const [file, fn] = modules[area];
+  const mod = await import(file);
+  await mod[fn]({ check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors });
+  await check('no uncaught error in the page', async () => {
+    assert(pageErrors.length === 0, pageErrors.slice(0, 3).join(' | '));
+  });
+} finally {
+  await browser.close();
+  server.close();
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
