@@ -362,6 +362,10 @@ export async function runAppChecks(h) {
       const alt = await page.locator('#live-acc').getAttribute('aria-label');
       assert(await page.locator('#live-acc').getAttribute('role') === 'img', 'the plot canvas has no img role');
       assert(/^Accelerometer \(m\/s\^2\), last 10 s: x from -?[\d.e-]+ to -?[\d.e-]+, now -?[\d.e-]+; y from .*; z from /.test(alt || ''), `alt text: ${alt}`);
+      // Each plot's PNG button is named after its plot.
+      const pngNames = await page.locator('figure.plot button', { hasText: 'PNG' }).evaluateAll((bs) => bs.map((b) => b.getAttribute('aria-label')));
+      assert(pngNames.length >= 4 && new Set(pngNames).size === pngNames.length && pngNames.includes('Save the live acc plot as PNG'),
+        `PNG buttons: ${JSON.stringify(pngNames)}`);
       const live = await page.locator('#board-messages').getAttribute('aria-live');
       assert(live === 'polite', `messages aria-live=${live}`);
       assert((await page.locator('#tab-live').getAttribute('aria-current')) === 'page', 'Live tab not aria-current');

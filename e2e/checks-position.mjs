@@ -119,6 +119,9 @@ export async function runPositionChecks(h) {
     assert(ls > 0 && ls < 0.1, `least squares ${ls} m`);
     const alt = await page.locator('#position-path canvas, canvas#position-path').first().getAttribute('aria-label');
     assert(/aligned to the PyShoe Vicon truth/.test(alt) && /ground truth: \d+ points/.test(alt), alt);
+    // The detected stances (footprints) are marked on the path, one per stance the summary counts.
+    const stances = num((await page.locator('#position-summary-line').innerText()).match(/(\d+) stances/)?.[1]);
+    assert(new RegExp(`stances \\(${stances}\\): ${stances} marked`).test(alt), `${stances} stances; alt: ${alt.slice(-80)}`);
     // An x-io walk carries no truth: the line goes.
     await page.click('#tab-live');
     await page.setInputFiles('#recording-import', WALK);

@@ -7,6 +7,12 @@ use leptos::prelude::*;
 use super::png::export_png;
 use super::scatter3d::View3d;
 
+/// The PNG button's accessible name, after the plot's id ("position-path" -> "Save the position path plot
+/// as PNG"), so that a screen reader tells the buttons apart.
+pub fn png_button_name(id: &str) -> String {
+    format!("Save the {} plot as PNG", id.replace(['-', '_'], " "))
+}
+
 /// A plot canvas of `width` x `height` pixels with a PNG button. The caller draws into `node_ref`
 /// (from an effect that tracks the animation-frame signal). `id` names the canvas in the page (the
 /// end-to-end test reads its pixels) and the exported file (`<id>.png`).
@@ -19,6 +25,7 @@ pub fn PlotCanvas(
 ) -> impl IntoView {
     let (error, set_error) = signal(None::<String>);
     let file_name = format!("{id}.png");
+    let button_name = png_button_name(&id);
     let export = move |_| {
         if let Some(c) = node_ref.get_untracked() {
             set_error.set(export_png(&c, &file_name).err().map(|e| e.to_string()));
@@ -28,7 +35,7 @@ pub fn PlotCanvas(
         <figure class="plot">
             <canvas id=id node_ref=node_ref width=width height=height role="img"></canvas>
             <figcaption>
-                <button class="small" title="Save this plot as a PNG image" on:click=export>"PNG"</button>
+                <button class="small" title="Save this plot as a PNG image" aria-label=button_name on:click=export>"PNG"</button>
                 {move || error.get().map(|e| view! { <span class="error">{e}</span> })}
             </figcaption>
         </figure>
@@ -68,6 +75,7 @@ pub fn ScatterCanvas(
     };
     let (error, set_error) = signal(None::<String>);
     let file_name = format!("{id}.png");
+    let button_name = png_button_name(&id);
     let export = move |_| {
         if let Some(c) = node_ref.get_untracked() {
             set_error.set(export_png(&c, &file_name).err().map(|e| e.to_string()));
@@ -91,7 +99,7 @@ pub fn ScatterCanvas(
                 on:pointercancel=up
             ></canvas>
             <figcaption>
-                <button class="small" title="Save this plot as a PNG image" on:click=export>"PNG"</button>
+                <button class="small" title="Save this plot as a PNG image" aria-label=button_name on:click=export>"PNG"</button>
                 {move || error.get().map(|e| view! { <span class="error">{e}</span> })}
             </figcaption>
         </figure>

@@ -233,7 +233,8 @@ pub fn draw_series<const N: usize>(
 
 /// Draws a path in a plane (e.g. the horizontal track x-y, m) with equal axis scales, its start marked
 /// with a circle and its end with a cross; `reference` (a name and its points, e.g. the file's ground
-/// truth) is drawn under it in grey, with a legend naming both.
+/// truth) is drawn under it in grey, with a legend naming both; `marks` (e.g. the detected stances, the
+/// footprints) are dots on the path.
 pub fn draw_path(
     canvas: &HtmlCanvasElement,
     title: &str,
@@ -241,6 +242,7 @@ pub fn draw_path(
     unit: &str,
     points: &[(f64, f64)],
     reference: Option<(&str, &[(f64, f64)])>,
+    marks: Option<(&str, &[(f64, f64)])>,
 ) -> Result<(), PlotError> {
     let root = root_of(canvas)?;
     let (w, h) = root.dim_in_pixel();
@@ -318,6 +320,18 @@ pub fn draw_path(
         .map_err(draw_err)?
         .label("track")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+    if let Some((name, m)) = marks {
+        let dot = RGBColor(255, 127, 14);
+        chart
+            .draw_series(
+                m.iter()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite())
+                    .map(|&p| Circle::new(p, 2, dot.filled())),
+            )
+            .map_err(draw_err)?
+            .label(name)
+            .legend(move |(x, y)| Circle::new((x + 7, y), 3, dot.filled()));
+    }
     if let (Some(&first), Some(&last)) = (finite.first(), finite.last()) {
         chart
             .draw_series([Circle::new(first, 5, CHANNEL_COLORS[1].filled())])
@@ -326,7 +340,7 @@ pub fn draw_path(
             .draw_series([Cross::new(last, 6, CHANNEL_COLORS[0].stroke_width(2))])
             .map_err(draw_err)?;
     }
-    if reference.is_some() {
+    if reference.is_some() || marks.is_some() {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperLeft)
@@ -341,6 +355,9 @@ pub fn draw_path(
     if let Some((name, r)) = &reference {
         alt.push_str("; ");
         alt.push_str(&super::alt_text::path_alt(name, axis_names, r));
+    }
+    if let Some((name, m)) = marks {
+        alt.push_str(&format!("; {name}: {} marked", m.len()));
     }
     super::alt_text::set_alt(canvas, &alt);
     Ok(())

@@ -193,32 +193,37 @@ pub fn PositionScreen() -> impl IntoView {
         }
         if let Some(c) = path.get() {
             let xy = |v: &[Vector3<f64>]| v.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>();
-            match truth.get() {
-                Some(Ok(t)) => {
-                    let title = format!(
+            let t = truth.get().and_then(Result::ok);
+            let (title, track, reference) = match &t {
+                Some(t) => (
+                    format!(
                         "Path in the horizontal plane, aligned to the {} truth as its source aligns it",
                         t.source.name()
-                    );
-                    let _ = draw_path(
-                        &c,
-                        &title,
-                        ("x (m)", "y (m)"),
-                        "m",
-                        &xy(&t.track_m),
-                        Some(("ground truth", &xy(&t.truth_m))),
-                    );
-                }
-                _ => {
-                    let _ = draw_path(
-                        &c,
-                        "Path in the horizontal plane",
-                        ("x (m)", "y (m)"),
-                        "m",
-                        &xy(&d.position_m),
-                        None,
-                    );
-                }
-            }
+                    ),
+                    &t.track_m,
+                    Some(xy(&t.truth_m)),
+                ),
+                None => (
+                    "Path in the horizontal plane".to_string(),
+                    &d.position_m,
+                    None,
+                ),
+            };
+            let marks: Vec<(f64, f64)> = d
+                .stance_mid
+                .iter()
+                .filter_map(|&k| track.get(k).map(|p| (p.x, p.y)))
+                .collect();
+            let marks_name = format!("stances ({})", marks.len());
+            let _ = draw_path(
+                &c,
+                &title,
+                ("x (m)", "y (m)"),
+                "m",
+                &xy(track),
+                reference.as_deref().map(|r| ("ground truth", r)),
+                (!marks.is_empty()).then_some((marks_name.as_str(), marks.as_slice())),
+            );
         }
     });
 

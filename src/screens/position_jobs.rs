@@ -4,6 +4,7 @@
 
 use imu_core::calibration::CalibrationSet;
 use imu_core::navigation::position::{TrackMethod, TrackOptions};
+use imu_core::navigation::stance_detector::still_runs;
 use imu_core::Recording;
 use nalgebra::Vector3;
 
@@ -69,6 +70,8 @@ pub struct PositionResult {
     pub end_to_start_m: f64,
     /// The stance threshold the track used and why (the ZUPT filter and the thesis pipeline).
     pub threshold_reason: Option<String>,
+    /// The sample in the middle of each detected stance (empty for the plain integration).
+    pub stance_mid: Vec<usize>,
 }
 
 /// Length of a path, m.
@@ -134,6 +137,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
             end_to_start_m,
             summary,
             threshold,
+            stance,
             ..
         } => {
             if position_m.len() != t_s.len() || velocity_mps.len() != t_s.len() {
@@ -146,7 +150,6 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
             }
             let vecs = |v: Vec<[f64; 3]>| v.into_iter().map(Vector3::from).collect();
             Ok(PositionResult {
-                t_s,
                 position_m: vecs(position_m),
                 velocity_mps: vecs(velocity_mps),
                 acc_world: None,
@@ -154,6 +157,12 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
                 distance_m,
                 end_to_start_m,
                 threshold_reason: threshold.map(|c| c.reason),
+                stance_mid: still_runs(&stance)
+                    .into_iter()
+                    .map(|r| (r.start + r.end) / 2)
+                    .filter(|&k| k < t_s.len())
+                    .collect(),
+                t_s,
             })
         }
         other => Err(format!(
@@ -192,6 +201,7 @@ pub fn plain_result(
         distance_m,
         end_to_start_m,
         threshold_reason: None,
+        stance_mid: Vec::new(),
     })
 }
 
@@ -284,6 +294,14 @@ mod tests {
             forced.summary.contains(" 1 stances (100% still)"),
             "{}",
             forced.summary
+        );
+        // One mark per stance for the path plot, in the middle of each.
+        assert_eq!(forced.stance_mid, vec![rec.len() / 2]);
+        let counted = format!(" {} stances", auto.stance_mid.len());
+        assert!(
+            auto.summary.contains(&counted),
+            "{counted}: {}",
+            auto.summary
         );
     }
 
