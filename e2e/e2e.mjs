@@ -15,46 +15,13 @@ import { runCalibrateChecks } from './checks-calibrate.mjs';
 import { runAppChecks } from './checks-app.mjs';
 import { runThesisChecks } from './checks-thesis.mjs';
 import { runPositionChecks } from './checks-position.mjs';
+import { tally, check, assert, waitFor } from './harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
 const OUT = path.resolve(process.env.OUT || path.join(here, '..', 'test-output', 'screenshots'));
 const DOCS = path.resolve(path.join(here, '..', 'docs', 'screenshots'));
 const TMP = path.resolve(path.join(OUT, '..', 'e2e-files'));
-
-let passed = 0;
-let failed = 0;
-const failures = [];
-
-async function check(name, fn) {
-  const t0 = Date.now();
-  try {
-    const detail = await fn();
-    passed++;
-    console.log(`ok   ${name}${detail ? ` (${detail})` : ''} [${Date.now() - t0} ms]`);
-    return true;
-  } catch (e) {
-    failed++;
-    failures.push(name);
-    console.log(`FAIL ${name}: ${e && e.message ? e.message.split('\n')[0] : e} [${Date.now() - t0} ms]`);
-    return false;
-  }
-}
-
-function assert(cond, msg) {
-  if (!cond) throw new Error(msg);
-}
-
-async function waitFor(fn, timeoutMs, what) {
-  const t0 = Date.now();
-  let last;
-  while (Date.now() - t0 < timeoutMs) {
-    last = await fn();
-    if (last) return last;
-    await new Promise((r) => setTimeout(r, 200));
-  }
-  throw new Error(`timed out after ${timeoutMs} ms waiting for ${what} (last: ${JSON.stringify(last)})`);
-}
 
 async function statNumber(page, label) {
   const text = await page.locator('#live-stats').innerText();
@@ -302,13 +269,13 @@ async function main() {
     await browser.close();
     await server.close();
   }
-  if (failures.length) console.log(`failed: ${failures.join('; ')}`);
-  console.log(`${passed} passed, ${failed} failed`);
-  process.exit(failed === 0 ? 0 : 1);
+  if (tally.failures.length) console.log(`failed: ${tally.failures.join('; ')}`);
+  console.log(`${tally.passed} passed, ${tally.failed} failed`);
+  process.exit(tally.failed === 0 ? 0 : 1);
 }
 
 main().catch((e) => {
   console.log(`FAIL e2e harness: ${e && e.stack ? e.stack : e}`);
-  console.log(`${passed} passed, ${failed + 1} failed`);
+  console.log(`${tally.passed} passed, ${tally.failed + 1} failed`);
   process.exit(1);
 });

@@ -92,6 +92,20 @@ fn padded(lo: f64, hi: f64) -> (f64, f64) {
 /// At most this many tick labels on a time-series chart's x axis (time) and y axis.
 pub(crate) const X_LABELS: usize = 6;
 pub(crate) const Y_LABELS: usize = 5;
+/// The legend of the labelled series, upper left on a pale box (every chart draws it alike).
+fn draw_legend(
+    chart: &mut ChartContext<'_, CanvasBackend, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+) -> Result<(), PlotError> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.75))
+        .border_style(RGBColor(200, 200, 200))
+        .label_font(("sans-serif", 11))
+        .draw()
+        .map_err(draw_err)
+}
+
 /// At most this many tick labels on each axis of a path chart.
 const PATH_LABELS: usize = 10;
 
@@ -197,14 +211,7 @@ pub fn draw_series<const N: usize>(
         }
     }
     if any {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.75))
-            .border_style(RGBColor(200, 200, 200))
-            .label_font(("sans-serif", 11))
-            .draw()
-            .map_err(draw_err)?;
+        draw_legend(&mut chart)?;
     } else {
         let (w, h) = root.dim_in_pixel();
         root.draw(&Text::new(
@@ -341,14 +348,7 @@ pub fn draw_path(
             .map_err(draw_err)?;
     }
     if reference.is_some() || marks.is_some() {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.75))
-            .border_style(RGBColor(200, 200, 200))
-            .label_font(("sans-serif", 11))
-            .draw()
-            .map_err(draw_err)?;
+        draw_legend(&mut chart)?;
     }
     root.present().map_err(draw_err)?;
     let mut alt = super::alt_text::path_alt(&format!("{title} ({unit})"), axis_names, &finite);
