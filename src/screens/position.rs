@@ -17,11 +17,10 @@ use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
 use super::position_jobs::{
     parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
 };
-use super::shared_worker::worker;
+use super::shared_worker::ScreenJob;
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
 use crate::worker::client::measured;
-use crate::worker::WorkerClient;
 
 fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
@@ -54,9 +53,7 @@ pub fn PositionScreen() -> impl IntoView {
         truth.set(cmp);
         set_result.set(Some(r.map(Arc::new)));
     };
-    let client = StoredValue::new_local(None::<WorkerClient>);
-    let progress = RwSignal::new(None::<(f64, String)>);
-    let running = RwSignal::new(false);
+    let job = ScreenJob::default();
     let acc = NodeRef::<Canvas>::new();
     let vel = NodeRef::<Canvas>::new();
     let pos = NodeRef::<Canvas>::new();
@@ -103,59 +100,34 @@ pub fn PositionScreen() -> impl IntoView {
                 hand
             }
         };
-        let job = measured("imu-lab:job-build", || {
+        let track = measured("imu-lab:job-build", || {
             state
                 .recording
                 .with_value(|rec| track_job(rec, cal, method, hand_held, threshold))
         });
-        let job = match job {
+        let track = match track {
             Ok(j) => j,
             Err(e) => {
                 set_result.set(Some(Err(e)));
                 return;
             }
         };
-        let c = match worker(client) {
-            Ok(c) => c,
-            Err(e) => {
-                set_result.set(Some(Err(e)));
-                return;
-            }
-        };
-        running.set(true);
         let label = match a {
             Algo::Thesis => "thesis pipeline",
             _ => "ZUPT filter",
         };
-        progress.set(Some((0.0, format!("{label}: starting"))));
-        leptos::task::spawn_local(async move {
-            let r = c
-                .run(job, move |f, stage| {
-                    progress.set(Some((f, format!("{label}: {stage}"))))
-                })
-                .await
-                .map_err(|e| e.to_string())
-                .and_then(track_result)
-                .map(|mut d| {
-                    if hand_held && threshold.is_none() {
-                        // `TrackOptions::hand_held` fixes gamma: say so rather than "given by the user".
-                        d.threshold_reason = Some(
-                            "the fixed threshold of the hand-on-a-table mode (a board on a table is truly still between pushes); type one to override it".into(),
-                        );
-                    }
-                    d
-                });
+        job.start(track, Some(label), move |r| {
+            let r = r.and_then(track_result).map(|mut d| {
+                if hand_held && threshold.is_none() {
+                    // `TrackOptions::hand_held` fixes gamma: say so rather than "given by the user".
+                    d.threshold_reason = Some(
+                        "the fixed threshold of the hand-on-a-table mode (a board on a table is truly still between pushes); type one to override it".into(),
+                    );
+                }
+                d
+            });
             finish(r);
-            progress.set(None);
-            running.set(false);
         });
-    };
-    let cancel = move |_| {
-        if let Some(c) = client.get_value() {
-            if let Err(e) = c.cancel() {
-                set_result.set(Some(Err(e.to_string())));
-            }
-        }
     };
 
     Effect::new(move |_| {
@@ -290,14 +262,8 @@ pub fn PositionScreen() -> impl IntoView {
                     <input type="checkbox" prop:checked=use_cal on:change=move |ev| set_use_cal.set(event_target_checked(&ev)) />
                     " apply the active calibration"
                 </label>
-                <button id="position-compute" disabled=move || running.get() on:click=compute>"Compute"</button>
-                {move || progress.get().map(|(f, stage)| view! {
-                    <span class="progress">
-                        <progress id="position-progress" max="1" value=f></progress>
-                        <span class="stage">{format!("{:.0}% {stage}", f * 100.0)}</span>
-                        <button id="position-cancel" on:click=cancel>"Cancel"</button>
-                    </span>
-                })}
+                <button id="position-compute" disabled=move || job.running.get() on:click=compute>"Compute"</button>
+                {job.progress_view("position", move |e| set_result.set(Some(Err(e))))}
             </div>
             {move || mode_reason.get().map(|r| view! { <p class="hint" id="position-mode-reason">{r}</p> })}
             {summary}

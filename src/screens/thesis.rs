@@ -11,10 +11,10 @@ use imu_core::simulation::thesis_figures::{Figure, FigureOptions, ThesisFigures}
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
-use super::shared_worker::worker;
+use super::shared_worker::ScreenJob;
 use crate::plot::alt_text::num;
 use crate::plot::{decimate, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
-use crate::worker::{Job, JobResult, WorkerClient};
+use crate::worker::{Job, JobResult};
 
 /// Pixel columns of a figure's min/max buckets (the canvas is 640 px wide).
 const COLUMNS: usize = 600;
@@ -112,44 +112,23 @@ fn draw_figure(canvas: &web_sys::HtmlCanvasElement, f: &Figure) {
 pub fn ThesisScreen() -> impl IntoView {
     let (quick, set_quick) = signal(false);
     let (result, set_result) = signal(None::<Result<Arc<ThesisFigures>, String>>);
-    let client = StoredValue::new_local(None::<WorkerClient>);
-    let progress = RwSignal::new(None::<(f64, String)>);
-    let running = RwSignal::new(false);
+    let job = ScreenJob::default();
     let canvases: [NodeRef<Canvas>; 12] = std::array::from_fn(|_| NodeRef::new());
 
     let run = move |_| {
-        let c = match worker(client) {
-            Ok(c) => c,
-            Err(e) => {
-                set_result.set(Some(Err(e)));
-                return;
-            }
-        };
-        let job = Job::ThesisFigures {
+        let figures = Job::ThesisFigures {
             options: options(quick.get_untracked()),
         };
-        running.set(true);
-        progress.set(Some((0.0, "starting".into())));
-        leptos::task::spawn_local(async move {
-            let r = c
-                .run(job, move |f, stage| progress.set(Some((f, stage.to_string()))))
-                .await
-                .map_err(|e| e.to_string())
-                .and_then(|r| match r {
-                    JobResult::ThesisFigures { figures } => Ok(figures),
-                    _ => Err("the worker answered the figures request with something else; reload the page".into()),
-                });
+        job.start(figures, None, move |r| {
+            let r = r.and_then(|r| match r {
+                JobResult::ThesisFigures { figures } => Ok(figures),
+                _ => Err(
+                    "the worker answered the figures request with something else; reload the page"
+                        .into(),
+                ),
+            });
             set_result.set(Some(r.map(Arc::new)));
-            progress.set(None);
-            running.set(false);
         });
-    };
-    let cancel = move |_| {
-        if let Some(c) = client.get_value() {
-            if let Err(e) = c.cancel() {
-                set_result.set(Some(Err(e.to_string())));
-            }
-        }
     };
 
     Effect::new(move |_| {
@@ -204,14 +183,8 @@ pub fn ThesisScreen() -> impl IntoView {
                         <option value="quick">"quick look (EKF 30 / 30)"</option>
                     </select>
                 </label>
-                <button id="thesis-run" disabled=move || running.get() on:click=run>"Run"</button>
-                {move || progress.get().map(|(f, stage)| view! {
-                    <span class="progress">
-                        <progress id="thesis-progress" max="1" value=f></progress>
-                        <span class="stage">{format!("{:.0}% {stage}", f * 100.0)}</span>
-                        <button id="thesis-cancel" on:click=cancel>"Cancel"</button>
-                    </span>
-                })}
+                <button id="thesis-run" disabled=move || job.running.get() on:click=run>"Run"</button>
+                {job.progress_view("thesis", move |e| set_result.set(Some(Err(e))))}
             </div>
             {move || match result.get() {
                 None => view! { <p class="hint">"Press Run to simulate the four experiments and draw the figures (the thesis gyro EKF's 1000 passes take a while; pick the quick look to see them sooner)."</p> }.into_any(),
