@@ -92,9 +92,11 @@ fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
             <table class="numbers">
                 <tr><td>"samples"</td><td>{cal.meta.samples}</td></tr>
                 <tr><td>"passes"</td><td>{o.passes}</td></tr>
+                {cal.delay.map(|d| view! { <tr><td>"lag behind the gyrometer"</td><td>{format!("{:.1} ms (+-{:.1} ms)", d.lag_s * 1e3, d.std_s * 1e3)}</td></tr> })}
                 {quality.into_iter().map(|(k, v)| view! { <tr><td>{k}</td><td>{format!("{v:.4}")}</td></tr> }).collect_view()}
             </table>
             <p class="method-note">{cal.meta.method.clone()}</p>
+            {o.chain.clone().map(|c| view! { <p class="method-note chain-note">{c}</p> })}
         </div>
     }
 }

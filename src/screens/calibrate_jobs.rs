@@ -32,6 +32,9 @@ pub struct Outcome {
     pub passes: usize,
     /// Magnetometer only: the quality on the calibrated data.
     pub mag_quality: Option<MagQualityData>,
+    /// When the step ran as part of calibrating all three (`calibrate_all`): the order that ran and why,
+    /// and what each step gave, in sentences.
+    pub chain: Option<String>,
 }
 
 /// Unit vectors to the centres of the 100 sphere regions of `sphere_coverage`.
@@ -293,6 +296,7 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
             calibration,
             passes,
             mag_quality: Some(quality),
+            chain: None,
         }),
         JobResult::Gyro {
             calibration,
@@ -302,6 +306,7 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
             calibration,
             passes,
             mag_quality: None,
+            chain: None,
         }),
         JobResult::Accel {
             calibration,
@@ -311,12 +316,21 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
             calibration,
             passes,
             mag_quality: None,
+            chain: None,
         }),
-        JobResult::All { set, steps } => match set.get(kind) {
+        JobResult::All {
+            set,
+            steps,
+            order_reason,
+        } => match set.get(kind) {
             Some(c) => Ok(Outcome {
                 passes: c.meta.passes,
                 calibration: c.clone(),
                 mag_quality: None,
+                chain: Some(format!(
+                    "calibrated with the other two in one run, {order_reason}. {}.",
+                    steps.join("; ")
+                )),
             }),
             None => Err(format!(
                 "no {} calibration came out: {}",
@@ -389,6 +403,32 @@ mod tests {
         }
     }
 
+    /// A gyro step without a magnetometer result runs all three in one job: its outcome says which order
+    /// ran and why, and what each step gave.
+    #[test]
+    fn a_calibrate_all_outcome_says_the_order_and_each_step() {
+        let rec = RecordingData::from(&tumble());
+        let job = job_for(
+            SensorKind::Gyrometer,
+            Method::Improved,
+            &rec,
+            &CalibrationSet::default(),
+        )
+        .unwrap();
+        assert!(matches!(job, Job::CalibrateAll { .. }));
+        let r = crate::worker::run_job(job, &mut |_: f64, _: &str| true).unwrap();
+        let o = outcome_of(SensorKind::Gyrometer, r).unwrap();
+        let chain = o.chain.unwrap();
+        assert!(
+            chain.starts_with("calibrated with the other two in one run, "),
+            "{chain}"
+        );
+        assert!(chain.contains("because"), "{chain}");
+        for sensor in ["magnetometer: ", "gyrometer: ", "accelerometer: "] {
+            assert!(chain.contains(sensor), "{sensor} missing: {chain}");
+        }
+    }
+
     /// The app's simulated board: 60 s of tumble at 200 Hz, datasheet noise, the thesis's distortions.
     fn tumble() -> Recording {
         use imu_core::simulation::{simulate, Distortions, Noise, Scenario, SimConfig};
@@ -458,6 +498,7 @@ mod tests {
                 fit_error_pct: raw_q.fit_error_pct,
                 coverage: raw_q.coverage,
             }),
+            chain: None,
         };
         let why = failure_of(SensorKind::Magnetometer, Method::Thesis, &raw, noise).unwrap();
         assert!(why.starts_with("fit error") && !why.contains(". "), "{why}");
@@ -474,6 +515,7 @@ mod tests {
             calibration: cal(SensorKind::Gyrometer),
             passes: 3,
             mag_quality: None,
+            chain: None,
         };
         let why = failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None).unwrap();
         assert!(why.contains("identity"), "{why}");
@@ -490,6 +532,7 @@ mod tests {
             ),
             passes: 3,
             mag_quality: None,
+            chain: None,
         };
         assert_eq!(
             failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None),
@@ -506,6 +549,7 @@ mod tests {
             ),
             passes: 100,
             mag_quality: None,
+            chain: None,
         };
         let why = failure_of(SensorKind::Accelerometer, Method::Thesis, &a, None).unwrap();
         assert!(why.contains("bias_a,y = -2.000"), "{why}");

@@ -161,6 +161,7 @@ mod tests {
                 ),
                 passes: 1,
                 mag_quality: None,
+                chain: None,
             },
             failure: None,
             recording: Arc::new(Recording::default()),

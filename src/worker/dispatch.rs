@@ -154,7 +154,11 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
                     Err(e) => format!("{}: {e}", s.kind.name()),
                 })
                 .collect();
-            Ok(JobResult::All { set, steps })
+            Ok(JobResult::All {
+                set,
+                steps,
+                order_reason: r.order_reason,
+            })
         }
         Job::Track {
             recording,

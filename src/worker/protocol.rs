@@ -111,6 +111,9 @@ pub enum JobResult {
     All {
         set: CalibrationSet,
         steps: Vec<String>,
+        /// Which order ran (fig. 5.1's or accelerometer first) and why, in a sentence.
+        #[serde(default)]
+        order_reason: String,
     },
     /// A track: positions m and velocities m/s in the world frame (z up), still flags, and the summary.
     Track {
