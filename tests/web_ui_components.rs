@@ -484,6 +484,7 @@ async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why(
                 ),
                 passes: 7,
                 mag_quality: None,
+                chain: None,
             },
             failure: failure.map(str::to_string),
             recording: Arc::new(Recording::default()),
