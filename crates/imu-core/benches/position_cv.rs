@@ -3,11 +3,14 @@
 //! (`navigation::pyshoe_score`: one-point alignment at 0.8 m, 2-D ARMSE), against PyShoe's per-trial
 //! optimised best (`trials.json`, thresholds tuned on each trial's own truth: an upper anchor).
 //!
-//! `cargo bench -p imu-core --bench position_cv` (release). For each held-out session the parameters are
-//! chosen on the other four sessions (lowest mean log ratio to PyShoe's best plus mean |log| of detected over
-//! labelled stance onsets on the training walks), then the held-out trials are
+//! `cargo bench -p imu-core --bench position_cv` (release; `CV_DUMP=file.tsv` also writes every candidate's
+//! figures on every trial). For each held-out session the parameters are
+//! chosen on the other four sessions (lowest mean log ratio to PyShoe's best plus mean |log| of the
+//! detector's still runs over PyShoe's label runs on the training walks), then the held-out trials are
 //! scored with them: those out-of-sample figures are the headline. The defaults in the code must be the
-//! choice on all 16 (the table says whether they are). Also: x-io's closed loops with the code defaults.
+//! choice on all 16 (the table says whether they are). Stances are counted as `TrackSummary::stances`
+//! (still runs joined across moving gaps under `MIN_SWING_S`), the labels' and the Vicon foot speed's the
+//! same way; the raw runs are shown beside. Also: x-io's closed loops with the code defaults.
 
 #[path = "common/pyshoe_trials.rs"]
 mod trials;
@@ -16,7 +19,10 @@ use imu_core::io::import::xio;
 use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
 use imu_core::navigation::position::{track, TrackOptions};
 use imu_core::navigation::pyshoe_score::{score, PyShoeScore};
-use imu_core::navigation::stance_detector::stance_onsets;
+use imu_core::navigation::stance_detector::{
+    detect_stance_adaptive, drop_short_runs, stance_onsets, stance_periods, StanceOptions,
+    MIN_SWING_S,
+};
 use imu_core::Silent;
 
 /// One candidate setting of the tuned parameters.
@@ -26,6 +32,8 @@ struct Candidate {
     margin_decades: f64,
     window_s: f64,
     min_still_s: f64,
+    /// Still runs closer than this are one stance, s (`StanceOptions::min_gap_s`).
+    min_gap_s: f64,
     /// Filter: zero-velocity pseudo-measurement sigma, m/s; accelerometer noise density, m/s^2/sqrt(Hz).
     zero_velocity_mps: f64,
     acc_noise: f64,
@@ -45,6 +53,7 @@ impl Candidate {
                 ..d.adaptive
             },
             min_still_s: self.min_still_s,
+            min_gap_s: self.min_gap_s,
             align_samples: self.align_samples,
             gyro_bias_from_rest: self.gyro_bias_from_rest,
             noise: imu_core::navigation::zupt_eskf::EskfNoise {
@@ -57,11 +66,12 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, min still {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}",
+            "q {:.2}, margin {:.2}, window {:.1} s, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}",
             self.quantile,
             self.margin_decades,
             self.window_s,
             self.min_still_s,
+            self.min_gap_s,
             self.zero_velocity_mps,
             self.acc_noise,
             self.align_samples,
@@ -72,7 +82,10 @@ impl Candidate {
 
 struct Result1 {
     score: PyShoeScore,
+    /// Stances (still runs joined across a swing's `MIN_SWING_S`: `TrackSummary::stances`).
     onsets: usize,
+    /// The detector's still runs before any gap is filled (`min_gap_s` 0).
+    raw_runs: usize,
     gamma: f64,
 }
 
@@ -93,21 +106,26 @@ fn main() {
         for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
             for &window_s in &[1.0, 2.0] {
                 for &min_still_s in &[0.02, 0.04] {
-                    for &zero_velocity_mps in &[0.01, 0.003] {
-                        for &acc_noise in &[0.01, 0.035] {
-                            for (align_samples, gyro_bias_from_rest) in
-                                [(20, false), (20, true), (0, false), (0, true)]
-                            {
-                                grid.push(Candidate {
-                                    quantile,
-                                    margin_decades,
-                                    window_s,
-                                    min_still_s,
-                                    zero_velocity_mps,
-                                    acc_noise,
-                                    align_samples,
-                                    gyro_bias_from_rest,
-                                });
+                    for &min_gap_s in &[0.0, 0.1, 0.2, 0.3] {
+                        for &zero_velocity_mps in &[0.01, 0.003] {
+                            for &acc_noise in &[0.01, 0.035] {
+                                // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
+                                // held-out session of the 640-candidate grid; thinned to keep the run short.
+                                for (align_samples, gyro_bias_from_rest) in
+                                    [(20, false), (0, false)]
+                                {
+                                    grid.push(Candidate {
+                                        quantile,
+                                        margin_decades,
+                                        window_s,
+                                        min_still_s,
+                                        min_gap_s,
+                                        zero_velocity_mps,
+                                        acc_noise,
+                                        align_samples,
+                                        gyro_bias_from_rest,
+                                    });
+                                }
                             }
                         }
                     }
@@ -115,18 +133,44 @@ fn main() {
             }
         }
     }
+    // The labelled stances: PyShoe's zv label runs, joined across moving gaps shorter than a swing
+    // (`MIN_SWING_S`, 0.3 s): the raw runs count every flicker of the labels within a stance (2018-02-22:
+    // 42 runs for about 20 stances). Beside them, the raw runs and the Vicon foot-speed stances.
+    let stances_of = |flags: &[bool], t_s: &[f64]| stance_periods(flags, t_s, MIN_SWING_S).len();
+    let labelled: Vec<usize> = all
+        .iter()
+        .map(|t| stances_of(&t.data.zv, &t.data.recording.t_s))
+        .collect();
+    let labelled_raw: Vec<usize> = all.iter().map(|t| stance_onsets(&t.data.zv)).collect();
+    let vicon: Vec<usize> = all
+        .iter()
+        .map(|t| {
+            let t_s = &t.data.recording.t_s;
+            let mut f = trials::vicon_still(t_s, &t.data.vicon_m, 0.2);
+            drop_short_runs(&mut f, 4);
+            stances_of(&f, t_s)
+        })
+        .collect();
     let t0 = std::time::Instant::now();
     // results[c][t]
     let results: Vec<Vec<Result1>> = grid
         .iter()
         .map(|c| {
             let o = c.options();
+            let raw_opts = StanceOptions {
+                min_gap_s: 0.0,
+                ..o.stance()
+            };
             all.iter()
                 .map(|t| {
-                    let tr = track(&t.data.recording, None, &o, &mut Silent).expect("a track");
+                    let rec = &t.data.recording;
+                    let tr = track(rec, None, &o, &mut Silent).expect("a track");
+                    let (acc, gyr) = (rec.acc().expect("acc"), rec.gyr().expect("gyr"));
+                    let (raw, _) = detect_stance_adaptive(acc, gyr, &rec.t_s, &raw_opts);
                     Result1 {
                         score: score(&tr.position_m, &t.data.vicon_m),
                         onsets: tr.summary.stances,
+                        raw_runs: stance_onsets(&raw),
                         gamma: tr.summary.threshold.as_ref().map_or(f64::NAN, |c| c.gamma),
                     }
                 })
@@ -134,14 +178,40 @@ fn main() {
         })
         .collect();
     let elapsed = t0.elapsed().as_secs_f64();
+    if let Ok(path) = std::env::var("CV_DUMP") {
+        // Every candidate's figures on every trial, tab-separated, to study the choice offline.
+        let mut out = String::from(
+            "candidate\ttrial\tarmse_m\tbest_m\tstances\tlabelled\traw_runs\tlabel_runs\tgamma\n",
+        );
+        for (c, rs) in results.iter().enumerate() {
+            for (t, r) in rs.iter().enumerate() {
+                out.push_str(&format!(
+                    "{}\t{}\t{:.6}\t{}\t{}\t{}\t{}\t{}\t{:.4e}\n",
+                    grid[c].label(),
+                    all[t].info.trial,
+                    r.score.armse_m,
+                    all[t].info.best_error_m,
+                    r.onsets,
+                    labelled[t],
+                    r.raw_runs,
+                    labelled_raw[t],
+                    r.gamma
+                ));
+            }
+        }
+        std::fs::write(&path, out).expect("CV_DUMP: a writable path");
+    }
     let ratio = |c: usize, t: usize| results[c][t].score.armse_m / all[t].info.best_error_m;
-    // Both goals of the issue count: the mean log ratio to PyShoe's best, plus the mean |log| of detected
-    // over labelled stance onsets on the training walks (the detector must find the stances, not only
-    // score well where a wrong count happens to help: without it the choice left out of the hand-carried
-    // session counted 63 onsets for 2 and scored 5.6x).
+    // Both goals of the issue count: the mean log ratio to PyShoe's best, plus the mean |log| of the
+    // detector's still runs over PyShoe's label runs on the training walks (the detector must find the
+    // stances, not only score well where a wrong count happens to help: without it the choice left out
+    // of the hand-carried session counted 63 onsets for 2 and scored 5.6x). Raw runs on both sides, not
+    // the joined stances: the labels are SHOE at PyShoe's tuned threshold, and how it splits stances
+    // tells that threshold; the joined counts agree for nearly every threshold (with them in the cost
+    // the choice left out of 2018-02-09 moved to one scoring 5.6x there: measured, 1280-candidate grid).
     let onset_off = |c: usize, t: usize| {
-        let labelled = stance_onsets(&all[t].data.zv).max(1) as f64;
-        (results[c][t].onsets.max(1) as f64 / labelled).ln().abs()
+        let l = labelled_raw[t].max(1) as f64;
+        (results[c][t].raw_runs.max(1) as f64 / l).ln().abs()
     };
     let cost = |c: usize, keep: &dyn Fn(usize) -> bool| {
         let v: Vec<f64> = (0..all.len())
@@ -167,25 +237,26 @@ fn main() {
         grid.len(),
         grid.len() * all.len()
     );
-    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | gamma |");
-    println!("|---|---|---:|---:|---:|---:|---:|---:|");
+    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | still runs / label runs | Vicon stances | gamma |");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut out_ratios = Vec::new();
     // Stance onsets within 10 % of the labels, on the walks (2018-02-09 is hand-carried, not a walk).
-    let (mut walks, mut onsets_ok) = (0, 0);
+    let (mut walks, mut onsets_ok, mut raw_ok, mut vicon_ok) = (0, 0, 0, 0);
+    let within = |a: usize, b: usize| (a as f64 - b as f64).abs() <= 0.1 * b.max(1) as f64;
     for s in &sessions {
         let c = best_on(&|t| &all[t].session != s);
         for (t, tr) in all.iter().enumerate().filter(|(_, t)| &t.session == s) {
             let r = &results[c][t];
             let rt = ratio(c, t);
             out_ratios.push(rt);
-            let labelled = stance_onsets(&tr.data.zv);
             if tr.session != "2018-02-09" {
                 walks += 1;
-                let off = (r.onsets as f64 - labelled as f64).abs() / labelled.max(1) as f64;
-                onsets_ok += usize::from(off <= 0.1);
+                onsets_ok += usize::from(within(r.onsets, labelled[t]));
+                raw_ok += usize::from(within(r.onsets, labelled_raw[t]));
+                vicon_ok += usize::from(within(r.onsets, vicon[t]));
             }
             println!(
-                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {:.2e} |",
+                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {} / {} | {} | {:.2e} |",
                 tr.info.trial,
                 grid[c].label(),
                 r.score.armse_m,
@@ -193,7 +264,10 @@ fn main() {
                 tr.info.best_error_m,
                 rt,
                 r.onsets,
-                labelled,
+                labelled[t],
+                r.raw_runs,
+                labelled_raw[t],
+                vicon[t],
                 r.gamma
             );
         }
@@ -202,7 +276,8 @@ fn main() {
     let med = median(&mut out_ratios.clone());
     println!(
         "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 1.2, worst <= 3); \
-         stance onsets within 10 % of the labels on {onsets_ok} of {walks} walking trials"
+         stance onsets within 10 % of the labelled stances on {onsets_ok} of {walks} walking trials \
+         (of the raw label runs: {raw_ok}; of the Vicon stances: {vicon_ok})"
     );
     let all_c = best_on(&|_| true);
     let d = TrackOptions::default();
@@ -211,6 +286,7 @@ fn main() {
         margin_decades: d.adaptive.margin_decades,
         window_s: d.adaptive.window_s,
         min_still_s: d.min_still_s,
+        min_gap_s: d.min_gap_s,
         zero_velocity_mps: d.noise.zero_velocity_mps,
         acc_noise: d.noise.acc_mps2_per_sqrt_hz,
         align_samples: d.align_samples,
@@ -235,8 +311,13 @@ fn main() {
         let py: Vec<f64> = (0..all.len())
             .map(|t| results[ci][t].score.armse_m)
             .collect();
+        let walks_ok = (0..all.len())
+            .filter(|&t| all[t].session != "2018-02-09")
+            .filter(|&t| within(results[ci][t].onsets, labelled[t]))
+            .count();
         println!(
-            "code defaults in sample: median ratio {:.2}, worst {w:.2}; median ARMSE {:.4} m PyShoe-aligned, {:.4} m least squares",
+            "code defaults in sample: median ratio {:.2}, worst {w:.2}; median ARMSE {:.4} m PyShoe-aligned, {:.4} m least squares; \
+             stance onsets within 10 % of the labelled stances on {walks_ok} of {walks} walking trials",
             median(&mut r),
             median(&mut py.clone()),
             median(&mut ls.clone())

@@ -5,7 +5,7 @@
 use imu_core::io::import::{pyshoe, xio};
 use imu_core::navigation::position::{track, TrackMethod, TrackOptions};
 use imu_core::navigation::pyshoe_score::score;
-use imu_core::navigation::stance_detector::stance_onsets;
+use imu_core::navigation::stance_detector::{stance_onsets, stance_periods, MIN_SWING_S};
 use imu_core::navigation::track_metrics::{climb, end_to_start, straightness};
 use imu_core::Silent;
 use std::io::Read;
@@ -31,7 +31,8 @@ fn pyshoe_gz(name: &str) -> pyshoe::PyShoeTrial {
 /// Two walking trials from two sessions with the defaults (one set for every recording, chosen by
 /// leave-one-session-out cross-validation in `benches/position_cv.rs`), scored as PyShoe scores: within
 /// 1.2 x PyShoe's per-trial optimised best (`trials.json`: 0.029 m on both, thresholds tuned on each
-/// trial's own truth), and stance onsets within 10 % of PyShoe's labelled ones.
+/// trial's own truth), and stances within 10 % of PyShoe's labelled ones (label runs joined across
+/// gaps shorter than a swing, as the track counts its own: 15 and 14 stances for 17 runs each).
 #[test]
 fn pyshoe_walks_within_pyshoes_best() {
     for (name, best_m) in [
@@ -47,7 +48,8 @@ fn pyshoe_walks_within_pyshoes_best() {
         )
         .unwrap();
         let s = score(&t.position_m, &trial.vicon_m);
-        let labelled = stance_onsets(&trial.zv);
+        let labelled = stance_periods(&trial.zv, &trial.recording.t_s, MIN_SWING_S).len();
+        assert_eq!(stance_onsets(&trial.zv), 17, "{name}: label runs");
         let choice = t.summary.threshold.as_ref().unwrap();
         println!(
             "{name}: ARMSE {:.4} m PyShoe-aligned ({:.4} m least squares), PyShoe best {best_m} m; {} stances, {labelled} labelled; {}",

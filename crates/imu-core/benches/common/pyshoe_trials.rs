@@ -56,3 +56,21 @@ pub fn load_all() -> Result<Vec<Trial>, String> {
         })
         .collect()
 }
+
+/// Still flags from the Vicon track itself (an independent count of the stances, not PyShoe's SHOE
+/// labels): the shoe's speed over +-20 ms (central difference of `vicon_m`, m, at `t_s`, s) below
+/// `max_speed_mps` (0.2 m/s: a swinging foot moves at 1-5 m/s). Vicon dropouts only add moving samples.
+pub fn vicon_still(
+    t_s: &[f64],
+    vicon_m: &[nalgebra::Vector3<f64>],
+    max_speed_mps: f64,
+) -> Vec<bool> {
+    let n = t_s.len().min(vicon_m.len());
+    (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(4), (k + 4).min(n - 1));
+            let dt = t_s[b] - t_s[a];
+            dt > 0.0 && (vicon_m[b] - vicon_m[a]).norm() / dt < max_speed_mps
+        })
+        .collect()
+}

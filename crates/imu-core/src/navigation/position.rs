@@ -9,7 +9,7 @@ use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdC
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::level_floor::LevelFloorOptions;
 use crate::navigation::stance_detector::{
-    detect_stance_adaptive, stance_onsets, Detector, StanceOptions,
+    detect_stance_adaptive, stance_onsets, stance_periods, Detector, StanceOptions, MIN_SWING_S,
 };
 use crate::navigation::thesis_pipeline::{thesis_track, RotationForm, ThesisError, ThesisOptions};
 use crate::navigation::track_metrics;
@@ -71,6 +71,10 @@ pub struct TrackOptions {
     pub detector_sigma_w_rad_s: f64,
     /// Shortest still period kept, s.
     pub min_still_s: f64,
+    /// Moving gaps shorter than this between still periods get zero-velocity updates too, s
+    /// (`StanceOptions::min_gap_s`; 0: off, the cross-validated default).
+    #[serde(default = "crate::navigation::stance_detector::default_min_gap_s")]
+    pub min_gap_s: f64,
     /// Filter noise settings.
     pub noise: EskfNoise,
     /// Zero-angular-rate pseudo-measurement while still (off by default: a foot rolls while in stance).
@@ -115,6 +119,7 @@ impl Default for TrackOptions {
             detector_sigma_a_mps2: s.sigma_a_mps2,
             detector_sigma_w_rad_s: s.sigma_w_rad_s,
             min_still_s: s.min_still_s,
+            min_gap_s: s.min_gap_s,
             // 10 mm/s zero-velocity sigma and 0.035 m/s^2/sqrt(Hz) accelerometer noise (PyShoe's 0.01 m/s
             // and 0.5 m/s^2 per sample at 200 Hz): the leave-one-session-out choice over the PyShoe trials
             // (`benches/position_cv.rs`).
@@ -173,6 +178,7 @@ impl TrackOptions {
             sigma_a_mps2: self.detector_sigma_a_mps2,
             sigma_w_rad_s: self.detector_sigma_w_rad_s,
             min_still_s: self.min_still_s,
+            min_gap_s: self.min_gap_s,
             adaptive: self.adaptive,
             ..StanceOptions::default()
         }
@@ -208,9 +214,13 @@ pub struct TrackSummary {
     pub duration_s: f64,
     /// Fraction of samples flagged still.
     pub stance_fraction: f64,
-    /// Number of stances (still runs) detected.
+    /// Number of stances detected: still runs joined across moving gaps shorter than a swing
+    /// (`stance_detector::stance_periods`, `MIN_SWING_S`).
     #[serde(default)]
     pub stances: usize,
+    /// Number of still runs (the periods of zero-velocity updates; one stance may hold several).
+    #[serde(default)]
+    pub still_runs: usize,
     /// The detector threshold used and why (chosen from the recording, or the user's override).
     #[serde(default)]
     pub threshold: Option<ThresholdChoice>,
@@ -362,7 +372,8 @@ pub fn track(
         climb_m: track_metrics::climb(&position_m),
         duration_s: rec.t_s[n - 1] - rec.t_s[0],
         stance_fraction: stance.iter().filter(|&&s| s).count() as f64 / n as f64,
-        stances: stance_onsets(&stance),
+        stances: stance_periods(&stance, &rec.t_s, MIN_SWING_S).len(),
+        still_runs: stance_onsets(&stance),
         threshold: Some(threshold),
         smoothed,
         heading_updates,

@@ -81,6 +81,13 @@ pub struct StanceOptions {
     pub g_mps2: f64,
     /// Still runs shorter than this are dropped as spurious (a foot is never still for less), s.
     pub min_still_s: f64,
+    /// Moving gaps shorter than this between two still runs are flagged still too (the filter then
+    /// applies zero-velocity updates through them), s; 0: off. A foot rolling from heel to toe lifts T
+    /// above gamma for 0.02-0.25 s within one stance (a swing lasts at least `MIN_SWING_S`). Counting
+    /// stances joins such runs whatever this is (`stance_periods`). Not in the thesis (no stance
+    /// detection there).
+    #[serde(default = "default_min_gap_s")]
+    pub min_gap_s: f64,
     /// How gamma is chosen from the recording when `threshold` is `None` (`detect_stance_adaptive`).
     #[serde(default)]
     pub adaptive: AdaptiveThresholdOptions,
@@ -98,9 +105,24 @@ impl Default for StanceOptions {
             // A running foot is still for as little as 0.02-0.05 s in a stride; 0.02 s is the
             // leave-one-session-out choice over the PyShoe trials (0.02 or 0.04 s, `benches/position_cv.rs`).
             min_still_s: 0.02,
+            min_gap_s: default_min_gap_s(),
             adaptive: AdaptiveThresholdOptions::default(),
         }
     }
+}
+
+/// The shortest swing of a foot, s: at walking and running paces the swing takes 35-60 % of a 0.7-1.3 s
+/// stride, 0.3 s or more. Still runs closer than this belong to one stance (`stance_periods`): on the
+/// 14 PyShoe walks, PyShoe's labels joined so and the stances of the Vicon foot speed agree within 10 %
+/// on 12 (`benches/position_cv.rs`); on x-io's loops the gaps between still runs are either under
+/// 0.22 s or over 0.81 s.
+pub const MIN_SWING_S: f64 = 0.3;
+
+/// The default `min_gap_s` (also for options serialised before it existed): 0, off, the
+/// leave-one-session-out choice over the PyShoe trials among 0, 0.1, 0.2 and 0.3 s
+/// (`benches/position_cv.rs`): zero-velocity updates through the foot's roll did not lower the error.
+pub fn default_min_gap_s() -> f64 {
+    0.0
 }
 
 impl StanceOptions {
@@ -168,6 +190,10 @@ pub fn detect_stance(
         .collect();
     let min_len = (opts.min_still_s * rate_hz).round().max(1.0) as usize;
     drop_short_runs(&mut still, min_len);
+    if opts.min_gap_s > 0.0 && rate_hz > 0.0 {
+        let t: Vec<f64> = (0..still.len()).map(|k| k as f64 / rate_hz).collect();
+        merge_short_gaps(&mut still, &t, opts.min_gap_s);
+    }
     still
 }
 
@@ -203,6 +229,7 @@ pub fn detect_stance_adaptive(
         1
     };
     drop_short_runs(&mut still, min_len);
+    merge_short_gaps(&mut still, t_s, opts.min_gap_s);
     (still, choice)
 }
 
@@ -242,6 +269,39 @@ pub fn drop_short_runs(flags: &mut [bool], min_len: usize) {
             i += 1;
         }
     }
+}
+
+/// Fills every moving gap between two still runs that lasts less than `min_gap_s` (from the last still
+/// sample before it to the first after it, in seconds of `t_s`), so that one stance split by a brief
+/// rise of the statistic (the foot rolling) counts and is updated as one. Runs at the ends are not
+/// extended. Run it after `drop_short_runs`, so that a lone flicker in a swing is not joined to a stance.
+pub fn merge_short_gaps(flags: &mut [bool], t_s: &[f64], min_gap_s: f64) {
+    let n = flags.len().min(t_s.len());
+    if min_gap_s <= 0.0 || n == 0 {
+        return;
+    }
+    let runs = still_runs(&flags[..n]);
+    for w in runs.windows(2) {
+        let (last, next) = (w[0].end - 1, w[1].start);
+        let gap = t_s[next] - t_s[last];
+        // A NaN or decreasing time leaves the gap as it is.
+        if (0.0..min_gap_s).contains(&gap) {
+            flags[w[0].end..next].iter_mut().for_each(|f| *f = true);
+        }
+    }
+}
+
+/// The stances: still runs joined across moving gaps shorter than `min_swing_s` (s of `t_s`; normally
+/// `MIN_SWING_S`), as index ranges from the first still sample to the last. A foot's stance shows as
+/// several still runs when T rises above gamma while the foot rolls; a swing never lasts that little.
+pub fn stance_periods(
+    flags: &[bool],
+    t_s: &[f64],
+    min_swing_s: f64,
+) -> Vec<std::ops::Range<usize>> {
+    let mut f = flags.to_vec();
+    merge_short_gaps(&mut f, t_s, min_swing_s);
+    still_runs(&f)
 }
 
 /// The still runs as index ranges.
@@ -351,6 +411,54 @@ mod tests {
             (o.gamma, o.source),
             (123.0, adaptive_threshold::ThresholdSource::Override)
         );
+    }
+
+    /// A synthetic gait at 200 Hz with jittered times: 6 strides of 1.1 s, each stance 0.3 s long but
+    /// split in three still runs by two 0.05 s and 0.1 s rises of the statistic (the foot rolling), each
+    /// swing 0.8 s. 18 still runs, 6 stances; joining across 0.3 s recovers them, start and end exact.
+    #[test]
+    fn stances_join_runs_split_by_a_rolling_foot() {
+        let dt = 0.005;
+        let n = 6 * 220;
+        let t: Vec<f64> = (0..n)
+            .map(|k| k as f64 * dt + 0.0015 * (((k * 7919) % 5) as f64 / 4.0 - 0.5))
+            .collect();
+        // Within each 220-sample stride: still 0-19, moving 20-29 (0.05 s), still 30-39, moving 40-59
+        // (0.1 s), still 60-79, then the swing 80-219 (0.7 s moving).
+        let still_at = |k: usize| {
+            let p = k % 220;
+            p < 20 || (30..40).contains(&p) || (60..80).contains(&p)
+        };
+        let flags: Vec<bool> = (0..n).map(still_at).collect();
+        assert_eq!(stance_onsets(&flags), 18);
+        let periods = stance_periods(&flags, &t, MIN_SWING_S);
+        assert_eq!(periods.len(), 6);
+        for (i, p) in periods.iter().enumerate() {
+            assert_eq!(*p, 220 * i..220 * i + 80, "stance {i}");
+        }
+        // Only the gaps shorter than the limit are filled: at 0.08 s the 0.05 s gap goes, the 0.1 s stays.
+        let mut f = flags.clone();
+        merge_short_gaps(&mut f, &t, 0.08);
+        assert_eq!(stance_onsets(&f), 12);
+        assert!(f[25] && !f[50] && !f[100]);
+        // 0 is off; a NaN time leaves its gap; runs at the ends are not extended.
+        let mut g = flags.clone();
+        merge_short_gaps(&mut g, &t, 0.0);
+        assert_eq!(g, flags);
+        let mut t_nan = t.clone();
+        t_nan[30] = f64::NAN;
+        let mut h = flags.clone();
+        merge_short_gaps(&mut h, &t_nan, MIN_SWING_S);
+        assert!(
+            !h[25] && h[50],
+            "the NaN-timed gap stays, the next is filled"
+        );
+        let mut e = vec![false, false, true, true, false, true, false, false];
+        merge_short_gaps(&mut e, &[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7], 0.25);
+        assert_eq!(e, vec![false, false, true, true, true, true, false, false]);
+        // The 0.7 s swing is never bridged, whatever the limit up to it.
+        assert_eq!(stance_periods(&flags, &t, 0.69).len(), 6);
+        assert_eq!(stance_periods(&flags, &t, 0.72).len(), 1);
     }
 
     #[test]

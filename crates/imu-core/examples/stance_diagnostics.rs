@@ -1,0 +1,238 @@
+//! Why the detected stance onsets differ from PyShoe's labelled ones, trial by trial: each labelled
+//! stance (a run of `zv_shoe_opt`) is matched with the detected still runs that overlap it, and the
+//! counts say how they differ: split (one labelled stance, several detected runs: how long the moving
+//! gaps between them are), missed (no detected run: how low the statistic got in it against gamma),
+//! merged (one detected run over several labelled ones) and spurious (a detected run over no label).
+//! The labels' own short runs and short gaps (flicker) are counted too.
+//!
+//! `cargo run --release -p imu-core --example stance_diagnostics [-- TRIAL ...|xio]` (track defaults; `DUMP=dir`
+//! also writes `dir/TRIAL.csv`: t_s, the statistic, detected and labelled flags).
+
+#[path = "../benches/common/pyshoe_trials.rs"]
+#[allow(dead_code)]
+mod trials;
+
+use imu_core::navigation::position::TrackOptions;
+use imu_core::navigation::stance_detector::{detect_stance_adaptive, still_runs, test_statistic};
+use std::ops::Range;
+
+fn overlaps(a: &Range<usize>, b: &Range<usize>) -> bool {
+    a.start < b.end && b.start < a.end
+}
+
+/// x-io's closed loops (no labels): the still runs with the gaps between them, before and after joining
+/// runs closer than `min_gap_s`, and the onset-to-onset period.
+fn xio(opts: &imu_core::navigation::stance_detector::StanceOptions) -> Result<(), String> {
+    for name in ["short_walk.csv", "long_walk.csv"] {
+        let path = format!(
+            "{}/../../tests/fixtures/xio-gait/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+        let rec = imu_core::io::import::xio::read_ngimu(&text)
+            .map_err(|e| e.to_string())?
+            .recording;
+        let acc = rec.acc().map_err(|e| e.to_string())?;
+        let gyr = rec.gyr().map_err(|e| e.to_string())?;
+        for gap in [0.0, opts.min_gap_s] {
+            let o = imu_core::navigation::stance_detector::StanceOptions {
+                min_gap_s: gap,
+                ..*opts
+            };
+            let (still, _) = detect_stance_adaptive(acc, gyr, &rec.t_s, &o);
+            let runs = still_runs(&still);
+            let ts = &rec.t_s;
+            let mut gaps: Vec<f64> = runs
+                .windows(2)
+                .map(|w| ts[w[1].start] - ts[w[0].end - 1])
+                .collect();
+            let mut per: Vec<f64> = runs
+                .windows(2)
+                .map(|w| ts[w[1].start] - ts[w[0].start])
+                .collect();
+            gaps.sort_by(f64::total_cmp);
+            per.sort_by(f64::total_cmp);
+            println!(
+                "x-io {name}, min gap {gap:.2} s: {} still runs over {:.1} s; median onset-to-onset {:.3} s; shortest gaps {:?}",
+                runs.len(),
+                ts[ts.len() - 1] - ts[0],
+                per.get(per.len() / 2).copied().unwrap_or(f64::NAN),
+                gaps.iter().take(12).map(|g| (g * 1e3).round() / 1e3).collect::<Vec<_>>()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `gap`: each trial's ratio to PyShoe's best (PyShoe's scoring) with the track defaults but `min_gap_s`
+/// 0, 0.1, 0.2 and 0.3 s: what filling the short gaps with zero-velocity updates does to the track.
+fn gap_effect() -> Result<(), String> {
+    use imu_core::navigation::position::track;
+    use imu_core::navigation::pyshoe_score::score;
+    let gaps = [0.0, 0.1, 0.2, 0.3];
+    println!("| trial | ratio at min gap 0 / 0.1 / 0.2 / 0.3 s | stances |");
+    for t in trials::load_all()? {
+        let mut ratios = Vec::new();
+        let mut stances = Vec::new();
+        for g in gaps {
+            let o = TrackOptions {
+                min_gap_s: g,
+                ..TrackOptions::default()
+            };
+            let tr = track(&t.data.recording, None, &o, &mut imu_core::Silent)
+                .map_err(|e| e.to_string())?;
+            ratios.push(score(&tr.position_m, &t.data.vicon_m).armse_m / t.info.best_error_m);
+            stances.push(tr.summary.stances);
+        }
+        println!(
+            "| {} | {} | {:?} |",
+            t.info.trial,
+            ratios
+                .iter()
+                .map(|r| format!("{r:.2}"))
+                .collect::<Vec<_>>()
+                .join(" / "),
+            stances
+        );
+    }
+    Ok(())
+}
+
+fn main() -> Result<(), String> {
+    let only: Vec<String> = std::env::args().skip(1).collect();
+    let opts = TrackOptions::default().stance();
+    if only.iter().any(|a| a == "xio") {
+        return xio(&opts);
+    }
+    if only.iter().any(|a| a == "gap") {
+        return gap_effect();
+    }
+    for t in trials::load_all()? {
+        if !only.is_empty() && !only.contains(&t.info.trial) {
+            continue;
+        }
+        let rec = &t.data.recording;
+        let acc = rec.acc().map_err(|e| e.to_string())?;
+        let gyr = rec.gyr().map_err(|e| e.to_string())?;
+        let stat = test_statistic(acc, gyr, &opts);
+        let (still, choice) = detect_stance_adaptive(acc, gyr, &rec.t_s, &opts);
+        if let Ok(dir) = std::env::var("DUMP") {
+            // t_s, T, detected still, labelled still: for plotting.
+            let mut csv = String::from("t_s,stat,still,zv\n");
+            for k in 0..stat.len() {
+                csv.push_str(&format!(
+                    "{},{:.4e},{},{}\n",
+                    rec.t_s[k],
+                    stat[k],
+                    u8::from(still[k]),
+                    u8::from(t.data.zv[k])
+                ));
+            }
+            let path = format!("{dir}/{}.csv", t.info.trial);
+            std::fs::write(&path, csv).map_err(|e| format!("{path}: {e}"))?;
+        }
+        let det = still_runs(&still);
+        let lab = still_runs(&t.data.zv);
+        let ts = &rec.t_s;
+        let dur = |r: &Range<usize>| ts[r.end.min(ts.len() - 1)] - ts[r.start];
+        let gaps = |runs: &[Range<usize>]| -> Vec<f64> {
+            runs.windows(2)
+                .map(|w| ts[w[1].start] - ts[w[0].end - 1])
+                .collect()
+        };
+        let (mut split, mut missed, mut merged, mut spurious) = (0, 0, 0, 0);
+        let mut split_gaps = Vec::new();
+        let mut missed_min = Vec::new();
+        for l in &lab {
+            let hit: Vec<&Range<usize>> = det.iter().filter(|d| overlaps(d, l)).collect();
+            if hit.is_empty() {
+                missed += 1;
+                let m = stat[l.clone()]
+                    .iter()
+                    .cloned()
+                    .fold(f64::INFINITY, f64::min);
+                missed_min.push((ts[l.start], dur(l), m));
+            } else if hit.len() > 1 {
+                split += hit.len() - 1;
+                for w in hit.windows(2) {
+                    split_gaps.push(ts[w[1].start] - ts[w[0].end - 1]);
+                }
+            }
+        }
+        let mut spurious_at = Vec::new();
+        for d in &det {
+            let n = lab.iter().filter(|l| overlaps(d, l)).count();
+            if n == 0 {
+                spurious += 1;
+                spurious_at.push((ts[d.start], dur(d)));
+            } else if n > 1 {
+                merged += n - 1;
+            }
+        }
+        let lg = gaps(&lab);
+        let dg = gaps(&det);
+        let short = |v: &[f64], s: f64| v.iter().filter(|&&g| g < s).count();
+        let fmt = |v: &[f64]| {
+            v.iter()
+                .map(|g| format!("{g:.3}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        println!(
+            "{}: detected {} labelled {} (gamma {:.2e}); split +{split}, spurious +{spurious}, missed -{missed}, merged -{merged}",
+            t.info.trial,
+            det.len(),
+            lab.len(),
+            choice.gamma
+        );
+        println!(
+            "  labels: runs < 0.05 s: {}, gaps < 0.2 s: {} (shortest gaps {}); detected gaps < 0.2 s: {} (shortest {})",
+            lab.iter().filter(|r| dur(r) < 0.05).count(),
+            short(&lg, 0.2),
+            fmt(&{
+                let mut g = lg.clone();
+                g.sort_by(f64::total_cmp);
+                g.truncate(5);
+                g
+            }),
+            short(&dg, 0.2),
+            fmt(&{
+                let mut g = dg.clone();
+                g.sort_by(f64::total_cmp);
+                g.truncate(8);
+                g
+            })
+        );
+        if !split_gaps.is_empty() {
+            println!("  split gaps (s): {}", fmt(&split_gaps));
+        }
+        for (at, d) in &spurious_at {
+            println!("  spurious run at {at:.2} s, {d:.3} s long");
+        }
+        for (at, d, m) in &missed_min {
+            println!(
+                "  missed label at {at:.2} s, {d:.3} s long: lowest T {m:.2e} ({:.2} decade above gamma)",
+                (m / choice.gamma).log10()
+            );
+        }
+        // Label and detected run length and stride (onset-to-onset) medians.
+        let med = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+        };
+        let period = |runs: &[Range<usize>]| {
+            med(runs
+                .windows(2)
+                .map(|w| ts[w[1].start] - ts[w[0].start])
+                .collect())
+        };
+        println!(
+            "  median run: labels {:.3} s, detected {:.3} s; median onset-to-onset: labels {:.3} s, detected {:.3} s",
+            med(lab.iter().map(dur).collect()),
+            med(det.iter().map(dur).collect()),
+            period(&lab),
+            period(&det)
+        );
+    }
+    Ok(())
+}
