@@ -766,7 +766,8 @@ pub fn CalibrateScreen() -> impl IntoView {
                            "as the reference (Eq. 5.21-5.27): the gyro-propagated vector should follow the measured one. "
                            {motion_button(Motion::Rotations, "Simulated board: rotations")}</p>
                         {move || state.draft.get().magnetometer.is_none().then(|| view! {
-                            <p class="warning">"No magnetometer result is in use yet: solve step 1 and press \"Use this result\" first."</p>
+                            <p class="warning" id="gyr-no-mag">"No magnetometer result is in use yet: solve step 1 and press \"Use this result\" first, "
+                               "or solve here to calibrate all three sensors from this one recording (the result says which order ran and why)."</p>
                         })}
                         {capture_bar(Step::Gyr)}
                         {solve_bar(SensorKind::Gyrometer)}
