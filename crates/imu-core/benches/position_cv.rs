@@ -106,7 +106,9 @@ fn main() {
         for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
             for &window_s in &[1.0, 2.0] {
                 for &min_still_s in &[0.02, 0.04] {
-                    for &min_gap_s in &[0.0, 0.1, 0.2, 0.3] {
+                    // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
+                    // either: a 1280-candidate run, thinned to keep the run short).
+                    for &min_gap_s in &[0.0, MIN_SWING_S] {
                         for &zero_velocity_mps in &[0.01, 0.003] {
                             for &acc_noise in &[0.01, 0.035] {
                                 // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
