@@ -125,6 +125,11 @@ pub const MAG_FIT_MARGIN_PCT: f64 = 1.5;
 /// Gaps at or above this (percent) make any magnetometer fit a guess beyond the directions visited.
 pub const MAG_FAIL_GAPS_PCT: f64 = 50.0;
 
+/// A gyro's T_g whose singular values (scale factors) leave [1/this, this] has failed: even the thesis's
+/// deliberately large S_g of 6.3.2 spans about 0.6-1.8, and a MEMS gyro's sensitivity is within a few % of
+/// nominal (MPU-9250: +-3 %).
+pub const GYRO_SCALE_LIMIT: f64 = 3.0;
+
 /// Why a solved result visibly failed, in one sentence, or `None` when nothing shows it failed.
 /// `mag_noise_pct` is the recording's magnetometer noise (`mag_noise_pct`), for the magnetometer's fit.
 pub fn failure_of(
@@ -162,8 +167,22 @@ pub fn failure_of(
         }
         SensorKind::Gyrometer => {
             let moved = (model.t - nalgebra::Matrix3::identity()).abs().max();
-            (moved < 1e-9).then(|| {
-                "T_g is still the identity it started from: the solver learned no scale factor or misalignment".to_string()
+            if moved < 1e-9 {
+                return Some("T_g is still the identity it started from: the solver learned no scale factor or misalignment".into());
+            }
+            let det = model.t.determinant();
+            if det <= 0.0 {
+                return Some(format!(
+                    "T_g mirrors the axes (determinant {det:.2}), which no gyro does: the magnetometer reference it was fitted to is likely poor; calibrate step 1 on a tumble and use that result first"
+                ));
+            }
+            let sv = model.t.singular_values();
+            let (lo, hi) = (sv.min(), sv.max());
+            (lo < 1.0 / GYRO_SCALE_LIMIT || hi > GYRO_SCALE_LIMIT).then(|| {
+                format!(
+                    "T_g's scale factors run from {lo:.2} to {hi:.2}, beyond the {:.2}-{GYRO_SCALE_LIMIT:.0} any gyro spans: the magnetometer reference it was fitted to is likely poor; calibrate step 1 on a tumble and use that result first",
+                    1.0 / GYRO_SCALE_LIMIT
+                )
             })
         }
         SensorKind::Accelerometer if method == Method::Thesis => {
@@ -538,6 +557,42 @@ mod tests {
             failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None),
             None
         );
+        // The thesis's own S_g (6.3.2) is a plausible gyro; a mirrored T_g or one scaling by 4 is not.
+        let plausible = |t: nalgebra::Matrix3<f64>| Outcome {
+            calibration: SensorCalibration::new(
+                SensorKind::Gyrometer,
+                SensorModel::try_new(t, Vector3::zeros()).unwrap(),
+                CalibrationMeta::default(),
+            ),
+            ..g.clone()
+        };
+        let s_g = imu_core::simulation::distortions::thesis_s_g_632();
+        assert_eq!(
+            failure_of(
+                SensorKind::Gyrometer,
+                Method::Improved,
+                &plausible(s_g),
+                None
+            ),
+            None
+        );
+        let mirror = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0)) * s_g;
+        let why = failure_of(
+            SensorKind::Gyrometer,
+            Method::Improved,
+            &plausible(mirror),
+            None,
+        )
+        .unwrap();
+        assert!(why.contains("mirrors the axes"), "{why}");
+        let why = failure_of(
+            SensorKind::Gyrometer,
+            Method::Improved,
+            &plausible(s_g * 4.0),
+            None,
+        )
+        .unwrap();
+        assert!(why.contains("scale factors run from"), "{why}");
         let pinned =
             SensorModel::try_new(nalgebra::Matrix3::identity(), Vector3::new(0.1, -2.0, 0.3))
                 .unwrap();
