@@ -8,7 +8,7 @@
 //! chosen on the other four sessions (lowest mean log ratio to PyShoe's best plus mean |log| of the
 //! detector's still runs over PyShoe's label runs on the training walks), then the held-out trials are
 //! scored with them: those out-of-sample figures are the headline. The defaults in the code must be the
-//! choice on all 16 (the table says whether they are). Stances are counted as `TrackSummary::stances`
+//! choice on all 16 (the table says whether they are). Stances are counted as `TrackSummary::stance_periods`
 //! (still runs joined across moving gaps under `MIN_SWING_S`), the labels' and the Vicon foot speed's the
 //! same way; the raw runs are shown beside. Also: x-io's closed loops with the code defaults.
 
@@ -82,7 +82,7 @@ impl Candidate {
 
 struct Result1 {
     score: PyShoeScore,
-    /// Stances (still runs joined across a swing's `MIN_SWING_S`: `TrackSummary::stances`).
+    /// Stances (still runs joined across a swing's `MIN_SWING_S`: `TrackSummary::stance_periods`).
     onsets: usize,
     /// The detector's still runs before any gap is filled (`min_gap_s` 0).
     raw_runs: usize,
@@ -171,7 +171,7 @@ fn main() {
                     let (raw, _) = detect_stance_adaptive(acc, gyr, &rec.t_s, &raw_opts);
                     Result1 {
                         score: score(&tr.position_m, &t.data.vicon_m),
-                        onsets: tr.summary.stances,
+                        onsets: tr.summary.stance_periods,
                         raw_runs: stance_onsets(&raw),
                         gamma: tr.summary.threshold.as_ref().map_or(f64::NAN, |c| c.gamma),
                     }
@@ -338,7 +338,7 @@ fn main() {
         println!(
             "x-io {name}: end point {:.3} m from the start (x-io {xio_m} m), {} stances, {}",
             end.norm(),
-            t.summary.stances,
+            t.summary.stance_periods,
             t.summary
                 .threshold
                 .as_ref()

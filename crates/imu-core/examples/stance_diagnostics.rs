@@ -82,7 +82,7 @@ fn gap_effect() -> Result<(), String> {
             let tr = track(&t.data.recording, None, &o, &mut imu_core::Silent)
                 .map_err(|e| e.to_string())?;
             ratios.push(score(&tr.position_m, &t.data.vicon_m).armse_m / t.info.best_error_m);
-            stances.push(tr.summary.stances);
+            stances.push(tr.summary.stance_periods);
         }
         println!(
             "| {} | {} | {:?} |",

@@ -53,15 +53,15 @@ fn pyshoe_walks_within_pyshoes_best() {
         let choice = t.summary.threshold.as_ref().unwrap();
         println!(
             "{name}: ARMSE {:.4} m PyShoe-aligned ({:.4} m least squares), PyShoe best {best_m} m; {} stances, {labelled} labelled; {}",
-            s.armse_m, s.armse_least_squares_m, t.summary.stances, choice.reason
+            s.armse_m, s.armse_least_squares_m, t.summary.stance_periods, choice.reason
         );
         assert!(t.summary.smoothed);
         assert!(s.armse_m <= 1.2 * best_m, "{name}: ARMSE {} m", s.armse_m);
-        let off = (t.summary.stances as f64 - labelled as f64).abs() / labelled as f64;
+        let off = (t.summary.stance_periods as f64 - labelled as f64).abs() / labelled as f64;
         assert!(
             off <= 0.1,
             "{name}: {} stances, {labelled} labelled",
-            t.summary.stances
+            t.summary.stance_periods
         );
     }
 }

@@ -214,13 +214,14 @@ pub struct TrackSummary {
     pub duration_s: f64,
     /// Fraction of samples flagged still.
     pub stance_fraction: f64,
-    /// Number of stances detected: still runs joined across moving gaps shorter than a swing
-    /// (`stance_detector::stance_periods`, `MIN_SWING_S`).
+    /// Number of still runs detected (the periods of zero-velocity updates; a foot's stance may show as
+    /// several when it rolls).
     #[serde(default)]
     pub stances: usize,
-    /// Number of still runs (the periods of zero-velocity updates; one stance may hold several).
+    /// Number of stance periods: the still runs joined across moving gaps shorter than a swing
+    /// (`stance_detector::stance_periods`, `MIN_SWING_S`), one per footfall.
     #[serde(default)]
-    pub still_runs: usize,
+    pub stance_periods: usize,
     /// The detector threshold used and why (chosen from the recording, or the user's override).
     #[serde(default)]
     pub threshold: Option<ThresholdChoice>,
@@ -251,7 +252,7 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} stances ({:.0}% still), {} heading updates, {} level-floor height resets; drift budget: {}",
+            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} stances ({:.0}% still), {} stance periods once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height resets; drift budget: {}",
             self.method.as_str(),
             if self.smoothed { "smoothed forward-backward" } else { "forward only" },
             self.distance_m,
@@ -260,6 +261,8 @@ impl std::fmt::Display for TrackSummary {
             self.duration_s,
             self.stances,
             100.0 * self.stance_fraction,
+            self.stance_periods,
+            MIN_SWING_S,
             self.heading_updates,
             self.height_resets,
             self.drift_budget
@@ -372,8 +375,8 @@ pub fn track(
         climb_m: track_metrics::climb(&position_m),
         duration_s: rec.t_s[n - 1] - rec.t_s[0],
         stance_fraction: stance.iter().filter(|&&s| s).count() as f64 / n as f64,
-        stances: stance_periods(&stance, &rec.t_s, MIN_SWING_S).len(),
-        still_runs: stance_onsets(&stance),
+        stances: stance_onsets(&stance),
+        stance_periods: stance_periods(&stance, &rec.t_s, MIN_SWING_S).len(),
         threshold: Some(threshold),
         smoothed,
         heading_updates,
