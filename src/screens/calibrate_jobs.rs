@@ -3,9 +3,9 @@
 //! step; the still-pose ticks of the accelerometer step. (The live magnetometer coverage is the core's
 //! `live_mag_coverage`.)
 
-use imu_core::calibration::accel_calibration::THESIS_PSO_BOUND;
 use imu_core::calibration::mag_calibration::MagOptions;
 use imu_core::calibration::mag_quality::region_centre;
+use imu_core::calibration::result_check::{failure, MagFit};
 use imu_core::calibration::sphere_coverage::REGIONS;
 use imu_core::calibration::static_detector::{detect_static, StaticOptions};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
@@ -101,106 +101,28 @@ pub fn recording_counts_for(step: Step, owner: Option<(u64, Step)>, current_id: 
     recording_step(owner, current_id).is_none_or(|s| s == step)
 }
 
-/// White noise of a magnetometer recording over the field, percent: from second differences, which cancel
-/// the slow motion of a hand-turned board (noise of variance s^2 per axis gives 6 s^2 per axis in
-/// m[k+1] - 2 m[k] + m[k-1]). A right calibration's fit error (`MagQuality::fit_error_pct`, the rms radial
-/// error over B) is about this figure; `None` below 3 samples.
-pub fn mag_noise_pct(mag: &[Vector3<f64>], field_ut: f64) -> Option<f64> {
-    if mag.len() < 3 || field_ut <= 0.0 {
-        return None;
-    }
-    let sum: f64 = mag
-        .windows(3)
-        .map(|w| (w[2] - 2.0 * w[1] + w[0]).norm_squared())
-        .sum();
-    let per_axis_var = sum / (mag.len() - 2) as f64 / (3.0 * 6.0);
-    let pct = per_axis_var.sqrt() / field_ut * 100.0;
-    pct.is_finite().then_some(pct)
-}
+pub use imu_core::calibration::result_check::{
+    mag_noise_pct, GYRO_SCALE_LIMIT, MAG_FAIL_GAPS_PCT, MAG_FIT_MARGIN_PCT,
+};
 
-/// A magnetometer fit error above max(2 x noise, noise + this) percent is a failed fit: the calibrated
-/// field is visibly not a sphere of radius B.
-pub const MAG_FIT_MARGIN_PCT: f64 = 1.5;
-
-/// Gaps at or above this (percent) make any magnetometer fit a guess beyond the directions visited.
-pub const MAG_FAIL_GAPS_PCT: f64 = 50.0;
-
-/// A gyro's T_g whose singular values (scale factors) leave [1/this, this] has failed: even the thesis's
-/// deliberately large S_g of 6.3.2 spans about 0.6-1.8, and a MEMS gyro's sensitivity is within a few % of
-/// nominal (MPU-9250: +-3 %).
-pub const GYRO_SCALE_LIMIT: f64 = 3.0;
-
-/// Why a solved result visibly failed, in one sentence, or `None` when nothing shows it failed.
-/// `mag_noise_pct` is the recording's magnetometer noise (`mag_noise_pct`), for the magnetometer's fit.
+/// Why a solved result visibly failed, in one sentence, or `None` (`result_check::failure` on the outcome).
 pub fn failure_of(
     kind: SensorKind,
     method: Method,
     outcome: &Outcome,
     mag_noise_pct: Option<f64>,
 ) -> Option<String> {
-    let model = &outcome.calibration.model;
-    if !(model.t.iter().all(|x| x.is_finite()) && model.bias.iter().all(|x| x.is_finite())) {
-        return Some("the solver returned numbers that are not finite".into());
-    }
-    match kind {
-        SensorKind::Magnetometer => {
-            let q = outcome.mag_quality.as_ref()?;
-            let noise = mag_noise_pct.unwrap_or(0.0);
-            let limit = (2.0 * noise).max(noise + MAG_FIT_MARGIN_PCT);
-            let bad_fit = q.fit_error_pct > limit;
-            let few = q.gaps_pct >= MAG_FAIL_GAPS_PCT;
-            match (bad_fit, few) {
-                (true, true) => Some(format!(
-                    "fit error {:.1} % (the noise explains {noise:.1} %) with {:.0} % gaps: the calibrated field is not a sphere and too few directions were recorded to make one",
-                    q.fit_error_pct, q.gaps_pct
-                )),
-                (true, false) => Some(format!(
-                    "fit error {:.1} % where the noise explains {noise:.1} %: the calibrated field is visibly not a sphere of {FIELD_UT} uT",
-                    q.fit_error_pct
-                )),
-                (false, true) => Some(format!(
-                    "{:.0} % gaps: too few directions were recorded for the fit to mean anything beyond them; tumble through more orientations",
-                    q.gaps_pct
-                )),
-                (false, false) => None,
-            }
-        }
-        SensorKind::Gyrometer => {
-            let moved = (model.t - nalgebra::Matrix3::identity()).abs().max();
-            if moved < 1e-9 {
-                return Some("T_g is still the identity it started from: the solver learned no scale factor or misalignment".into());
-            }
-            let det = model.t.determinant();
-            if det <= 0.0 {
-                return Some(format!(
-                    "T_g mirrors the axes (determinant {det:.2}), which no gyro does: the magnetometer reference it was fitted to is likely poor; calibrate step 1 on a tumble and use that result first"
-                ));
-            }
-            let sv = model.t.singular_values();
-            let (lo, hi) = (sv.min(), sv.max());
-            (lo < 1.0 / GYRO_SCALE_LIMIT || hi > GYRO_SCALE_LIMIT).then(|| {
-                format!(
-                    "T_g's scale factors run from {lo:.2} to {hi:.2}, beyond the {:.2}-{GYRO_SCALE_LIMIT:.0} any gyro spans: the magnetometer reference it was fitted to is likely poor; calibrate step 1 on a tumble and use that result first",
-                    1.0 / GYRO_SCALE_LIMIT
-                )
-            })
-        }
-        SensorKind::Accelerometer if method == Method::Thesis => {
-            let edge = THESIS_PSO_BOUND * (1.0 - 1e-3);
-            let axes = ["x", "y", "z"];
-            if let Some(i) = (0..3).find(|&i| model.bias[i].abs() >= edge) {
-                return Some(format!(
-                    "bias_a,{} = {:.3} m/s^2 sits on the particle swarm's +-{THESIS_PSO_BOUND} bound: the search box ended the search, not a minimum",
-                    axes[i], model.bias[i]
-                ));
-            }
-            let k = model.t.try_inverse()?;
-            k.iter().any(|x| x.abs() >= edge).then(|| {
-                format!("an entry of K_a sits on the particle swarm's +-{THESIS_PSO_BOUND} bound: the search box ended the search, not a minimum")
-            })
-        }
-        SensorKind::Accelerometer => None,
-    }
+    let mag_fit = outcome.mag_quality.as_ref().map(|q| MagFit {
+        fit_error_pct: q.fit_error_pct,
+        gaps_pct: q.gaps_pct,
+    });
+    failure(
+        kind,
+        method,
+        &outcome.calibration.model,
+        mag_fit,
+        mag_noise_pct,
+    )
 }
 
 /// One still pose found in the recording.
@@ -557,42 +479,22 @@ mod tests {
             failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None),
             None
         );
-        // The thesis's own S_g (6.3.2) is a plausible gyro; a mirrored T_g or one scaling by 4 is not.
-        let plausible = |t: nalgebra::Matrix3<f64>| Outcome {
+        // A mirrored T_g (the thesis's S_g with z flipped) is named (the bounds: `result_check`).
+        let mirror = Outcome {
             calibration: SensorCalibration::new(
                 SensorKind::Gyrometer,
-                SensorModel::try_new(t, Vector3::zeros()).unwrap(),
+                SensorModel::try_new(
+                    nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0))
+                        * imu_core::simulation::distortions::thesis_s_g_632(),
+                    Vector3::zeros(),
+                )
+                .unwrap(),
                 CalibrationMeta::default(),
             ),
             ..g.clone()
         };
-        let s_g = imu_core::simulation::distortions::thesis_s_g_632();
-        assert_eq!(
-            failure_of(
-                SensorKind::Gyrometer,
-                Method::Improved,
-                &plausible(s_g),
-                None
-            ),
-            None
-        );
-        let mirror = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0)) * s_g;
-        let why = failure_of(
-            SensorKind::Gyrometer,
-            Method::Improved,
-            &plausible(mirror),
-            None,
-        )
-        .unwrap();
+        let why = failure_of(SensorKind::Gyrometer, Method::Improved, &mirror, None).unwrap();
         assert!(why.contains("mirrors the axes"), "{why}");
-        let why = failure_of(
-            SensorKind::Gyrometer,
-            Method::Improved,
-            &plausible(s_g * 4.0),
-            None,
-        )
-        .unwrap();
-        assert!(why.contains("scale factors run from"), "{why}");
         let pinned =
             SensorModel::try_new(nalgebra::Matrix3::identity(), Vector3::new(0.1, -2.0, 0.3))
                 .unwrap();

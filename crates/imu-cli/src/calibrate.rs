@@ -12,6 +12,7 @@ use imu_core::calibration::calibration_file::{from_json, to_json};
 use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::calibration::mag_ekf::MagEkfStart;
+use imu_core::calibration::result_check::{failure, mag_noise_pct, MagFit};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
 use imu_core::io::import::import_any;
 use imu_core::Silent;
@@ -103,9 +104,13 @@ pub struct Args {
     pub order: OrderArg,
 }
 
-fn print_cal(c: &SensorCalibration) {
+/// Prints a calibration; `failed`: why it visibly failed (`result_check::failure`), printed first.
+fn print_cal(c: &SensorCalibration, failed: Option<String>) {
     let m = &c.model;
     println!("{} ({}):", c.kind.name(), c.meta.method);
+    if let Some(why) = failed {
+        println!("  FAILED: {why} (kept in the file, but do not trust it)");
+    }
     println!("  measured = T . true + bias, in {}", c.kind.unit());
     for r in 0..3 {
         println!(
@@ -186,6 +191,19 @@ pub fn run(args: Args) -> Result<(), String> {
         seed: args.seed,
         ..Default::default()
     };
+    let noise = rec
+        .mag
+        .as_deref()
+        .and_then(|m| mag_noise_pct(m, args.field_ut));
+    let failed = |c: &SensorCalibration| {
+        failure(
+            c.kind,
+            method,
+            &c.model,
+            MagFit::from_quality(&c.meta.quality),
+            noise,
+        )
+    };
     let mut set = prior.clone().unwrap_or_default();
     let fail =
         |what: &str, e: imu_core::CalibrationError| format!("{what} calibration failed: {e}");
@@ -197,7 +215,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 .ok_or("the recording has no magnetometer columns (mag_x, mag_y, mag_z): record with the magnetometer on")?;
             let r = calibrate_magnetometer(mag, &mag_opts, &mut Silent)
                 .map_err(|e| fail("magnetometer", e))?;
-            print_cal(&r.calibration);
+            print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
         Sensor::Gyro => {
@@ -209,7 +227,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 &mut Silent,
             )
             .map_err(|e| fail("gyrometer", e))?;
-            print_cal(&r.calibration);
+            print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
         Sensor::Accel => {
@@ -220,7 +238,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 r.poses.len(),
                 r.formulation.as_str()
             );
-            print_cal(&r.calibration);
+            print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
         Sensor::All => {
@@ -253,7 +271,7 @@ pub fn run(args: Args) -> Result<(), String> {
             }
             for s in &r.steps {
                 match &s.outcome {
-                    Ok(c) => print_cal(c),
+                    Ok(c) => print_cal(c, failed(c)),
                     Err(e) => println!("{}: skipped: {e}", s.kind.name()),
                 }
             }

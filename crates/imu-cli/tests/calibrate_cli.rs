@@ -268,3 +268,26 @@ fn thesis_mag_ekf_says_which_start_it_used() {
     assert!(stdout.contains("start as printed"), "{stdout}");
     assert!(stdout.contains("lies outside the data"), "{stdout}");
 }
+
+/// `calibrate all` on 25 s of rotations alone (no tumble): the magnetometer sees too few directions
+/// (79 % gaps, against a 50 % limit), and the gyrometer fitted to that poor reference mirrors the axes.
+/// Both are written but flagged as failed; a full tumble's magnetometer is not.
+#[test]
+fn visibly_failed_results_are_flagged() {
+    let mut cfg = SimConfig::preset(Scenario::Rotations, 1);
+    cfg.noise = Noise::Datasheet;
+    cfg.distortions = imu_core::simulation::Distortions::thesis();
+    cfg.duration_s = 25.0;
+    let rot = tmp("rotations-only.csv");
+    std::fs::write(&rot, write_csv(&simulate(&cfg).unwrap().recording)).unwrap();
+    let out = tmp("rotations-only.json");
+    let (ok, stdout, stderr) = run("all", &rot, &["--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("FAILED: 79 % gaps"), "{stdout}");
+    assert!(stdout.contains("FAILED: T_g mirrors the axes"), "{stdout}");
+    assert!(out.exists());
+    let tumble = tmp("tumble-for-flags.csv");
+    std::fs::write(&tumble, write_csv(&sim(Scenario::Tumble, 1).recording)).unwrap();
+    let (ok, stdout, stderr) = run("mag", &tumble, &["--out", tmp("t.json").to_str().unwrap()]);
+    assert!(ok && !stdout.contains("FAILED"), "{stdout}{stderr}");
+}
