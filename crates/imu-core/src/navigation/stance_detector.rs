@@ -113,9 +113,9 @@ impl Default for StanceOptions {
 
 /// The shortest swing of a foot, s: at walking and running paces the swing takes 35-60 % of a 0.7-1.3 s
 /// stride, 0.3 s or more. Still runs closer than this belong to one stance (`stance_periods`): on the
-/// 14 PyShoe walks, PyShoe's labels joined so and the stances of the Vicon foot speed agree within 10 %
-/// on 12 (`benches/position_cv.rs`); on x-io's loops the gaps between still runs are either under
-/// 0.22 s or over 0.81 s.
+/// 14 PyShoe walks the detector's runs joined so are within 10 % of the stances of the Vicon foot speed
+/// (joined the same way) on 12, PyShoe's labels joined so on 10 (`benches/position_cv.rs`); on x-io's
+/// loops the gaps between still runs are either under 0.22 s or over 0.81 s.
 pub const MIN_SWING_S: f64 = 0.3;
 
 /// The default `min_gap_s` (also for options serialised before it existed): 0, off, the
