@@ -78,7 +78,7 @@ export async function runPositionChecks(h) {
     await compute('auto');
     const auto = await page.locator('#position-threshold-reason').innerText();
     assert(/^stance threshold: threshold [0-9.]+e[0-9]+/.test(auto) && !/override/.test(auto), auto);
-    const stancesOf = async () => num((await page.locator('#position-summary-line').innerText()).match(/(\d+) stances/)?.[1]);
+    const stancesOf = async () => num((await page.locator('#position-summary-line').innerText()).match(/(\d+) stances once/)?.[1]);
     const autoStances = await stancesOf();
     // A threshold above every value of the statistic: the whole walk is one stance.
     await page.fill('#position-threshold', '1e12');
@@ -120,7 +120,7 @@ export async function runPositionChecks(h) {
     const alt = await page.locator('#position-path canvas, canvas#position-path').first().getAttribute('aria-label');
     assert(/aligned to the PyShoe Vicon truth/.test(alt) && /ground truth: \d+ points/.test(alt), alt);
     // The detected stances (footprints) are marked on the path, one per stance the summary counts.
-    const stances = num((await page.locator('#position-summary-line').innerText()).match(/(\d+) stances/)?.[1]);
+    const stances = num((await page.locator('#position-summary-line').innerText()).match(/(\d+) stances once/)?.[1]);
     assert(new RegExp(`stances \\(${stances}\\): ${stances} marked`).test(alt), `${stances} stances; alt: ${alt.slice(-80)}`);
     // An x-io walk carries no truth: the line goes.
     await page.click('#tab-live');

@@ -4,7 +4,7 @@
 
 use imu_core::calibration::CalibrationSet;
 use imu_core::navigation::position::{TrackMethod, TrackOptions};
-use imu_core::navigation::stance_detector::still_runs;
+use imu_core::navigation::stance_detector::{stance_periods, MIN_SWING_S};
 use imu_core::Recording;
 use nalgebra::Vector3;
 
@@ -70,7 +70,8 @@ pub struct PositionResult {
     pub end_to_start_m: f64,
     /// The stance threshold the track used and why (the ZUPT filter and the thesis pipeline).
     pub threshold_reason: Option<String>,
-    /// The sample in the middle of each detected stance (empty for the plain integration).
+    /// The sample in the middle of each detected stance (still runs joined across less than a swing,
+    /// `stance_periods`: one per footfall); empty for the plain integration.
     pub stance_mid: Vec<usize>,
 }
 
@@ -157,7 +158,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
                 distance_m,
                 end_to_start_m,
                 threshold_reason: threshold.map(|c| c.reason),
-                stance_mid: still_runs(&stance)
+                stance_mid: stance_periods(&stance, &t_s, MIN_SWING_S)
                     .into_iter()
                     .map(|r| (r.start + r.end) / 2)
                     .filter(|&k| k < t_s.len())
@@ -291,13 +292,15 @@ mod tests {
             "{reason}"
         );
         assert!(
-            forced.summary.contains(" 1 stances (100% still)"),
+            forced
+                .summary
+                .contains(" 1 still runs (100% still), 1 stances once"),
             "{}",
             forced.summary
         );
         // One mark per stance for the path plot, in the middle of each.
         assert_eq!(forced.stance_mid, vec![rec.len() / 2]);
-        let counted = format!(" {} stances", auto.stance_mid.len());
+        let counted = format!(" {} stances once", auto.stance_mid.len());
         assert!(
             auto.summary.contains(&counted),
             "{counted}: {}",

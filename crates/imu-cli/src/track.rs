@@ -131,7 +131,10 @@ pub fn run(args: Args) -> Result<(), String> {
         println!("{note}");
     }
     if let Some(c) = &t.summary.threshold {
-        println!("stances: {} detected; {}", t.summary.stances, c.reason);
+        println!(
+            "stances: {} detected ({} still runs); {}",
+            t.summary.stance_periods, t.summary.stances, c.reason
+        );
     }
     println!("{}", t.summary);
     if let Some(truth) = &imported.truth {

@@ -252,7 +252,7 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} stances ({:.0}% still), {} stance periods once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height resets; drift budget: {}",
+            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height resets; drift budget: {}",
             self.method.as_str(),
             if self.smoothed { "smoothed forward-backward" } else { "forward only" },
             self.distance_m,
