@@ -10,8 +10,10 @@
 
 pub mod angle_signal;
 pub mod distortions;
+pub mod gauge_alignment;
 pub mod scripts;
 pub mod stop_and_go;
+pub mod thesis_experiments;
 pub mod thesis_figures;
 pub mod trajectory;
 

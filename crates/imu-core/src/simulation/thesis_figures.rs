@@ -15,16 +15,16 @@
 //! frame; they are applied in the gauge closest to the truth (orthogonal Procrustes, as the reproduction's
 //! tables show them), so that "corrected x" can be compared with "ideal x".
 
-use crate::calibration::accel_calibration::{calibrate_accelerometer, AccelOptions, Formulation};
-use crate::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions};
-use crate::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
-use crate::calibration::mag_ekf::MagEkfStart;
-use crate::calibration::{CalibrationMeta, Method, SensorCalibration, SensorKind, SensorModel};
-use crate::navigation::position::{track, TrackMethod, TrackOptions};
+use crate::calibration::SensorModel;
 use crate::progress::Progress;
-use crate::simulation::{simulate, Distortions, Noise, Scenario, SimConfig, Simulated};
-use nalgebra::{Matrix3, Vector3};
+use crate::simulation::thesis_experiments::{
+    thesis_experiments, AccelExperiment, DistanceExperiment, Estimate, ExperimentError,
+    ExperimentOptions, GyroExperiment, MagExperiment, NoClock, Run,
+};
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+
+pub use crate::simulation::gauge_alignment::align_gauge;
 
 /// Which runs to make; the defaults are those of `imu-lab reproduce`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -85,40 +85,8 @@ pub struct ThesisFigures {
     pub notes: Vec<String>,
 }
 
-/// Why the figures could not be made.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FigureError {
-    #[error("the simulation of {0} failed: {1}")]
-    Simulation(&'static str, String),
-    #[error("cancelled")]
-    Cancelled,
-}
-
-/// T Q with Q the orthogonal matrix closest to aligning T with `truth` (orthogonal Procrustes). A norm cost
-/// (|K (m - b)| = B, |T^-1 (a - b)| = g) cannot tell T from T Q for any orthogonal Q, reflections included, so
-/// the gauge is chosen among all of them (the reproduction's tables restrict Q to rotations).
-pub fn align_gauge(t: &Matrix3<f64>, truth: &Matrix3<f64>) -> Matrix3<f64> {
-    let svd = (t.transpose() * truth).svd(true, true);
-    match (svd.u, svd.v_t) {
-        (Some(u), Some(v_t)) => t * (u * v_t),
-        _ => *t,
-    }
-}
-
-/// Forwards a sub-step's progress into `[lo, hi]` of the whole job.
-struct Scaled<'a> {
-    inner: &'a mut dyn Progress,
-    lo: f64,
-    hi: f64,
-    label: &'static str,
-}
-
-impl Progress for Scaled<'_> {
-    fn report(&mut self, fraction: f64, stage: &str) -> bool {
-        let f = self.lo + (self.hi - self.lo) * fraction.clamp(0.0, 1.0);
-        self.inner.report(f, &format!("{}: {stage}", self.label))
-    }
-}
+/// Why the figures could not be made (a simulation failed, or cancelled).
+pub type FigureError = ExperimentError;
 
 /// The per-axis series of `per_axis` curves over `t_s`, as three figures.
 struct Builder<'a> {
@@ -181,10 +149,6 @@ fn rms_diff(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n).sqrt()
 }
 
-fn sim(cfg: &SimConfig, what: &'static str) -> Result<Simulated, FigureError> {
-    simulate(cfg).map_err(|e| FigureError::Simulation(what, e.to_string()))
-}
-
 fn aligned(m: &SensorModel, truth: &SensorModel) -> SensorModel {
     SensorModel {
         t: align_gauge(&m.t, &truth.t),
@@ -192,47 +156,45 @@ fn aligned(m: &SensorModel, truth: &SensorModel) -> SensorModel {
     }
 }
 
+impl Builder<'_> {
+    /// A calibration run's corrected series under `name`, or a note on why the run failed (`what: reason`).
+    fn add_run(
+        &mut self,
+        run: &Run,
+        name: impl FnOnce(&Estimate) -> String,
+        correct: impl FnOnce(&SensorModel) -> Vec<Vector3<f64>>,
+        what: &str,
+        notes: &mut Vec<String>,
+    ) {
+        match run {
+            Ok(e) => self.add(name(e), correct(&e.model), notes),
+            Err(why) => notes.push(format!("{what}: {why}")),
+        }
+    }
+}
+
 /// 6.3.1: figures 6.1-6.3.
-fn mag_figures(
-    o: &FigureOptions,
-    p: &mut dyn Progress,
-    notes: &mut Vec<String>,
-) -> Result<Vec<Figure>, FigureError> {
-    let s = sim(&SimConfig::preset(Scenario::Thesis631, o.seed), "6.3.1")?;
-    let truth = s.truth.distortions.mag;
+fn mag_figures(e: &MagExperiment, o: &FigureOptions, notes: &mut Vec<String>) -> Vec<Figure> {
+    let s = &e.sim;
     let raw = s.recording.mag.clone().unwrap_or_default();
     let mut b = Builder::new(&s.recording.t_s, s.truth.mag.clone(), o.max_points);
     b.add("raw", raw.clone(), notes);
-    let thesis = MagOptions {
-        method: Method::Thesis,
-        max_passes: o.mag_passes,
-        ekf_start: MagEkfStart::Centroid,
-        ..MagOptions::default()
-    };
-    let mut sp = Scaled {
-        inner: p,
-        lo: 0.0,
-        hi: 0.15,
-        label: "6.3.1 thesis EKF",
-    };
-    match calibrate_magnetometer(&raw, &thesis, &mut sp) {
-        Ok(r) => b.add(
-            format!("thesis EKF ({} passes)", r.passes),
-            aligned(&r.calibration.model, &truth).correct_all(&raw),
-            notes,
-        ),
-        Err(crate::CalibrationError::Cancelled) => return Err(FigureError::Cancelled),
-        Err(e) => notes.push(format!("6.3.1 thesis EKF: {e}")),
-    }
-    match calibrate_magnetometer(&raw, &MagOptions::default(), &mut crate::Silent) {
-        Ok(r) => b.add(
-            "improved (ellipsoid fit)",
-            aligned(&r.calibration.model, &truth).correct_all(&raw),
-            notes,
-        ),
-        Err(e) => notes.push(format!("6.3.1 improved: {e}")),
-    }
-    Ok(b.figures(
+    let correct = |m: &SensorModel| aligned(m, &e.truth).correct_all(&raw);
+    b.add_run(
+        &e.thesis_centroid,
+        |r| format!("thesis EKF ({} passes)", r.passes),
+        correct,
+        "6.3.1 thesis EKF",
+        notes,
+    );
+    b.add_run(
+        &e.improved,
+        |_| "improved (ellipsoid fit)".into(),
+        correct,
+        "6.3.1 improved",
+        notes,
+    );
+    b.figures(
         1,
         "Magnetometer",
         "uT",
@@ -241,69 +203,34 @@ fn mag_figures(
             "Fig. 6.2, 6.3.1: magnetometer y; the thesis: \"does not match the ideal signal as well\".",
             "Fig. 6.3, 6.3.1: magnetometer z; the thesis: \"matches the ideal data\" after 300 iterations.",
         ],
-    ))
+    )
 }
 
 /// 6.3.2: figures 6.4-6.6.
-fn gyro_figures(
-    o: &FigureOptions,
-    p: &mut dyn Progress,
-    notes: &mut Vec<String>,
-) -> Result<Vec<Figure>, FigureError> {
-    let s = sim(&SimConfig::preset(Scenario::Thesis632, o.seed), "6.3.2")?;
+fn gyro_figures(e: &GyroExperiment, o: &FigureOptions, notes: &mut Vec<String>) -> Vec<Figure> {
+    let s = &e.sim;
     let deg = 180.0 / std::f64::consts::PI;
     let to_deg = |v: &[Vector3<f64>]| v.iter().map(|x| x * deg).collect::<Vec<_>>();
-    let mag = SensorCalibration::new(
-        SensorKind::Magnetometer,
-        s.truth.distortions.mag,
-        CalibrationMeta::default(),
-    );
     let raw = s.recording.gyr.clone().unwrap_or_default();
     let mut b = Builder::new(&s.recording.t_s, to_deg(&s.truth.gyr), o.max_points);
     b.add("raw", to_deg(&raw), notes);
-    let mut thesis = GyroOptions {
-        method: Method::Thesis,
-        ..GyroOptions::default()
-    };
-    thesis.ekf.passes = o.gyro_passes;
-    let mut sp = Scaled {
-        inner: p,
-        lo: 0.15,
-        hi: 0.9,
-        label: "6.3.2 thesis EKF",
-    };
-    match calibrate_gyrometer(&s.recording, Some(&mag), None, &thesis, &mut sp) {
-        Ok(r) => b.add(
-            format!("thesis EKF ({} passes)", r.passes),
-            to_deg(&r.calibration.model.correct_all(&raw)),
-            notes,
-        ),
-        Err(crate::CalibrationError::Cancelled) => return Err(FigureError::Cancelled),
-        Err(e) => notes.push(format!("6.3.2 thesis EKF: {e}")),
-    }
-    let mut sp = Scaled {
-        inner: p,
-        lo: 0.9,
-        hi: 0.95,
-        label: "6.3.2 improved",
-    };
-    match calibrate_gyrometer(
-        &s.recording,
-        Some(&mag),
-        None,
-        &GyroOptions::default(),
-        &mut sp,
-    ) {
-        Ok(r) => b.add(
-            "improved",
-            to_deg(&r.calibration.model.correct_all(&raw)),
-            notes,
-        ),
-        Err(crate::CalibrationError::Cancelled) => return Err(FigureError::Cancelled),
-        Err(e) => notes.push(format!("6.3.2 improved: {e}")),
-    }
+    let correct = |m: &SensorModel| to_deg(&m.correct_all(&raw));
+    b.add_run(
+        &e.thesis,
+        |r| format!("thesis EKF ({} passes)", r.passes),
+        correct,
+        "6.3.2 thesis EKF",
+        notes,
+    );
+    b.add_run(
+        &e.improved,
+        |_| "improved".into(),
+        correct,
+        "6.3.2 improved",
+        notes,
+    );
     notes.push("6.3.2: the thesis EKF's bias_g is added to the magnetometer vector (Eq. 5.23, uT), so applied to the rate its correction is offset; its S_g stays near I (see docs/thesis-reproduction.md).".into());
-    Ok(b.figures(
+    b.figures(
         4,
         "Gyrometer",
         "deg/s",
@@ -312,82 +239,31 @@ fn gyro_figures(
             "Fig. 6.5, 6.3.2: gyrometer y; the thesis: \"also matches closely\".",
             "Fig. 6.6, 6.3.2: gyrometer z; the thesis: \"does not match the ideal signal as well\".",
         ],
-    ))
-}
-
-/// 6.3.3's still poses as the reproduction simulates them: 1000 Hz, 20 dB on the accelerometer, the gyro at
-/// datasheet noise.
-fn poses(n: usize, seed: u64) -> Result<Simulated, FigureError> {
-    let scenario = if n == 6 {
-        Scenario::Thesis633
-    } else {
-        Scenario::StaticPoses { n }
-    };
-    let mut cfg = SimConfig::preset(scenario, seed);
-    cfg.distortions = Distortions::thesis();
-    cfg.rate_hz = 1000.0;
-    cfg.noise = Noise::SnrDb(20.0);
-    let mut s = sim(&cfg, "6.3.3")?;
-    cfg.noise = Noise::Datasheet;
-    s.recording.gyr = sim(&cfg, "6.3.3")?.recording.gyr;
-    Ok(s)
+    )
 }
 
 /// 6.3.3: figures 6.7-6.9.
-fn accel_figures(
-    o: &FigureOptions,
-    p: &mut dyn Progress,
-    notes: &mut Vec<String>,
-) -> Result<Vec<Figure>, FigureError> {
-    let six = poses(6, o.seed)?;
-    let truth = six.truth.distortions.acc;
+fn accel_figures(e: &AccelExperiment, o: &FigureOptions, notes: &mut Vec<String>) -> Vec<Figure> {
+    let six = &e.six;
     let raw = six.recording.acc.clone().unwrap_or_default();
     let mut b = Builder::new(&six.recording.t_s, six.truth.acc.clone(), o.max_points);
     b.add("raw", raw.clone(), notes);
-    let twelve = poses(12, o.seed)?;
-    let gyro12 = SensorCalibration::new(
-        SensorKind::Gyrometer,
-        twelve.truth.distortions.gyr,
-        CalibrationMeta::default(),
+    b.add_run(
+        &e.thesis_twelve,
+        |_| "thesis PSO (12 poses)".into(),
+        |m| aligned(m, &e.truth).correct_all(&raw),
+        "6.3.3 thesis PSO",
+        notes,
     );
-    let thesis = AccelOptions {
-        method: Method::Thesis,
-        ..AccelOptions::default()
-    };
-    let mut sp = Scaled {
-        inner: p,
-        lo: 0.95,
-        hi: 0.98,
-        label: "6.3.3 thesis PSO",
-    };
-    match calibrate_accelerometer(&twelve.recording, Some(&gyro12), &thesis, &mut sp) {
-        Ok(r) => b.add(
-            "thesis PSO (12 poses)",
-            aligned(&r.calibration.model, &truth).correct_all(&raw),
-            notes,
-        ),
-        Err(crate::CalibrationError::Cancelled) => return Err(FigureError::Cancelled),
-        Err(e) => notes.push(format!("6.3.3 thesis PSO: {e}")),
-    }
-    let gyro = SensorCalibration::new(
-        SensorKind::Gyrometer,
-        six.truth.distortions.gyr,
-        CalibrationMeta::default(),
+    b.add_run(
+        &e.improved,
+        |_| "improved gyro-aided (6 poses)".into(),
+        |m| m.correct_all(&raw),
+        "6.3.3 improved",
+        notes,
     );
-    let improved = AccelOptions {
-        formulation: Formulation::GyroAided,
-        ..AccelOptions::default()
-    };
-    match calibrate_accelerometer(&six.recording, Some(&gyro), &improved, &mut crate::Silent) {
-        Ok(r) => b.add(
-            "improved gyro-aided (6 poses)",
-            r.calibration.model.correct_all(&raw),
-            notes,
-        ),
-        Err(e) => notes.push(format!("6.3.3 improved: {e}")),
-    }
     notes.push("6.3.3: the thesis PSO runs on 12 poses (its norm cost needs 9 or more; on the six poses it refuses) and is applied to the six poses' raw data; its bounds of +-2 exclude bias_a,x = 2.5 and bias_a,z = -3.1.".into());
-    Ok(b.figures(
+    b.figures(
         7,
         "Accelerometer",
         "m/s^2",
@@ -396,49 +272,37 @@ fn accel_figures(
             "Fig. 6.8, 6.3.3: accelerometer y; the thesis: \"also closely matched\".",
             "Fig. 6.9, 6.3.3: accelerometer z; the thesis: \"closely matched\".",
         ],
-    ))
+    )
 }
 
-/// 6.4: figures 6.10-6.12.
+/// 6.4: figures 6.10-6.12 (the thesis pipeline's tracks; the zero-velocity filter's are the tables').
 fn distance_figures(
+    e: &DistanceExperiment,
     o: &FigureOptions,
     notes: &mut Vec<String>,
-) -> Result<Vec<Figure>, FigureError> {
-    let run = |noise: Noise| {
-        sim(
-            &SimConfig {
-                scenario: Scenario::StopAndGo {
-                    distance_m: 1.0,
-                    legs: 3,
-                },
-                noise,
-                seed: o.seed,
-                ..SimConfig::default()
-            },
-            "6.4",
-        )
+) -> Vec<Figure> {
+    let Some(clean) = e.runs.first() else {
+        notes.push("6.4: no stop-and-go run: not drawn".into());
+        return Vec::new();
     };
-    let clean = run(Noise::None)?;
-    let noisy = run(Noise::Datasheet)?;
     let mut b = Builder::new(
-        &clean.recording.t_s,
-        clean.truth.position_m.clone(),
+        &clean.sim.recording.t_s,
+        clean.sim.truth.position_m.clone(),
         o.max_points,
     );
-    let opts = TrackOptions {
-        method: TrackMethod::Thesis,
-        ..TrackOptions::hand_held()
-    };
-    for (name, s) in [
-        ("thesis pipeline, noise-free", &clean),
-        ("thesis pipeline, datasheet noise", &noisy),
-    ] {
-        match track(&s.recording, None, &opts, &mut crate::Silent) {
-            Ok(t) => b.add(name, t.position_m, notes),
-            Err(e) => notes.push(format!("6.4 {name}: {e}")),
+    for (name, run) in [
+        "thesis pipeline, noise-free",
+        "thesis pipeline, datasheet noise",
+    ]
+    .into_iter()
+    .zip(&e.runs)
+    {
+        match &run.thesis {
+            Ok(t) => b.add(name, t.position_m.clone(), notes),
+            Err(why) => notes.push(format!("6.4 {name}: {why}")),
         }
     }
-    Ok(b.figures(
+    b.figures(
         10,
         "Position",
         "m",
@@ -447,30 +311,35 @@ fn distance_figures(
             "Fig. 6.11, 6.4: position y; the thesis: \"perfectly matched\".",
             "Fig. 6.12, 6.4: position z; the thesis: \"perfectly matched\".",
         ],
-    ))
+    )
 }
 
-/// Figures 6.1-6.12 from the reproduction's runs. Progress runs 0..1 over the four experiments (the thesis
-/// gyro EKF is most of it); a `false` from `progress` stops with `FigureError::Cancelled`.
+/// Figures 6.1-6.12 from the reproduction's runs (`thesis_experiments`, without the diverging printed-start
+/// magnetometer EKF and without a clock). Progress runs 0..1 over the four experiments (the thesis gyro EKF
+/// is most of it); a `false` from `progress` stops with `FigureError::Cancelled`.
 pub fn thesis_figures(
     o: &FigureOptions,
     progress: &mut dyn Progress,
 ) -> Result<ThesisFigures, FigureError> {
+    let runs = ExperimentOptions {
+        seed: o.seed,
+        mag_passes: o.mag_passes,
+        gyro_passes: o.gyro_passes,
+        mag_printed_start: false,
+    };
+    let e = thesis_experiments(&runs, progress, &NoClock)?;
     let mut notes = Vec::new();
-    let mut figures = mag_figures(o, progress, &mut notes)?;
-    figures.extend(gyro_figures(o, progress, &mut notes)?);
-    figures.extend(accel_figures(o, progress, &mut notes)?);
-    if !progress.report(0.98, "6.4 thesis pipeline") {
-        return Err(FigureError::Cancelled);
-    }
-    figures.extend(distance_figures(o, &mut notes)?);
-    progress.report(1.0, "done");
+    let mut figures = mag_figures(&e.mag, o, &mut notes);
+    figures.extend(gyro_figures(&e.gyro, o, &mut notes));
+    figures.extend(accel_figures(&e.accel, o, &mut notes));
+    figures.extend(distance_figures(&e.distance, o, &mut notes));
     Ok(ThesisFigures { figures, notes })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Matrix3;
 
     fn rms(f: &Figure, prefix: &str) -> f64 {
         f.traces
