@@ -1,5 +1,6 @@
-//! The time series behind the thesis's figures 6.1-6.12, from the same simulated runs as
-//! `imu-lab reproduce` (docs/thesis-reproduction.md): the same presets, seed, passes and options.
+//! The time series behind the thesis's figures 6.1-6.12, drawn from the runs of `thesis_experiments`, the
+//! same runs `imu-lab reproduce` (docs/thesis-reproduction.md) makes its tables from: the same presets, seed,
+//! passes and options.
 //!
 //! - 6.1-6.3 (6.3.1): magnetometer per axis, uT: ideal (true field in the body frame), raw, corrected by the
 //!   thesis EKF (centroid start) and by the improved ellipsoid fit (`SensorModel::correct_all`).
