@@ -152,9 +152,10 @@ fn stances_and_threshold_are_printed_and_can_be_overridden() {
     };
     let auto = run(&[], "auto.csv");
     println!("{auto}");
-    // PyShoe's labels (zv_shoe_opt) have 17 stances on this 20 s walk.
+    // PyShoe's labels (zv_shoe_opt) have 17 still runs on this 20 s walk, 15 stances once runs closer
+    // than a swing are joined (as the detector's are): within 10 %.
     let n = stances(&auto);
-    assert!((16..=19).contains(&n), "{auto}");
+    assert!((14..=16).contains(&n), "{auto}");
     assert!(auto.contains("chosen from this recording"), "{auto}");
     assert!(auto.contains("zupt (smoothed forward-backward)"), "{auto}");
     let over = run(&["--threshold", "300", "--forward-only"], "over.csv");
