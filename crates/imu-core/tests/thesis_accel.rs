@@ -13,27 +13,14 @@ use imu_core::calibration::accel_calibration::{
 use imu_core::calibration::{
     CalibrationError, CalibrationMeta, Method, SensorCalibration, SensorKind,
 };
-use imu_core::simulation::{simulate, Distortions, Noise, Scenario, SimConfig, Simulated};
+use imu_core::simulation::{Noise, Simulated};
 use imu_core::Silent;
 
-const RATE_HZ: f64 = 1000.0;
-
-/// The recording with the accelerometer at `acc_noise` and the gyrometer at datasheet noise (same motion).
+/// The recording with the accelerometer at `acc_noise` and the gyrometer at datasheet noise (same motion),
+/// at 1000 Hz (`thesis_experiments::poses_with_noise`).
 fn poses(n: usize, acc_noise: Noise, seed: u64) -> Simulated {
-    let scenario = if n == 6 {
-        Scenario::Thesis633
-    } else {
-        Scenario::StaticPoses { n }
-    };
-    let mut cfg = SimConfig::preset(scenario, seed);
-    cfg.distortions = Distortions::thesis();
-    cfg.rate_hz = RATE_HZ;
-    cfg.noise = acc_noise;
-    let mut sim = simulate(&cfg).expect("simulation runs");
-    cfg.noise = Noise::Datasheet;
-    let gyro_side = simulate(&cfg).expect("simulation runs");
-    sim.recording.gyr = gyro_side.recording.gyr;
-    sim
+    imu_core::simulation::thesis_experiments::poses_with_noise(n, acc_noise, seed)
+        .expect("simulation runs")
 }
 
 fn gyro_truth(sim: &Simulated) -> SensorCalibration {

@@ -248,26 +248,13 @@ fn accel_gyro_thesis632_improved_gyro_in_browser() {
     assert!(t < 0.01 && b < 0.01, "T_g {t}, bias {b}");
 }
 
-/// The accelerometer at `noise`, the gyro at datasheet noise, 1000 Hz (as tests/thesis_accel.rs).
+/// The accelerometer at `noise`, the gyro at datasheet noise, 1000 Hz (`thesis_experiments::poses_with_noise`).
 fn accel_gyro_poses(
     n: usize,
     noise: imu_core::simulation::Noise,
     seed: u64,
 ) -> imu_core::simulation::Simulated {
-    use imu_core::simulation::{simulate, Distortions, Noise, Scenario, SimConfig};
-    let scenario = if n == 6 {
-        Scenario::Thesis633
-    } else {
-        Scenario::StaticPoses { n }
-    };
-    let mut cfg = SimConfig::preset(scenario, seed);
-    cfg.distortions = Distortions::thesis();
-    cfg.rate_hz = 1000.0;
-    cfg.noise = noise;
-    let mut sim = simulate(&cfg).unwrap();
-    cfg.noise = Noise::Datasheet;
-    sim.recording.gyr = simulate(&cfg).unwrap().recording.gyr;
-    sim
+    imu_core::simulation::thesis_experiments::poses_with_noise(n, noise, seed).unwrap()
 }
 
 #[wasm_bindgen_test]

@@ -374,6 +374,15 @@ pub fn gyro_632(
 /// 4000 samples), 20 dB SNR on the accelerometer and the gyrometer at datasheet noise (it is taken as
 /// calibrated).
 pub fn poses(n: usize, seed: u64) -> Result<Simulated, ExperimentError> {
+    poses_with_noise(n, Noise::SnrDb(20.0), seed)
+}
+
+/// `poses` with the accelerometer at `acc_noise` (the gyrometer stays at datasheet noise, same motion).
+pub fn poses_with_noise(
+    n: usize,
+    acc_noise: Noise,
+    seed: u64,
+) -> Result<Simulated, ExperimentError> {
     let scenario = if n == 6 {
         Scenario::Thesis633
     } else {
@@ -382,7 +391,7 @@ pub fn poses(n: usize, seed: u64) -> Result<Simulated, ExperimentError> {
     let mut cfg = SimConfig::preset(scenario, seed);
     cfg.distortions = Distortions::thesis();
     cfg.rate_hz = 1000.0;
-    cfg.noise = Noise::SnrDb(20.0);
+    cfg.noise = acc_noise;
     let mut s = sim(&cfg, "6.3.3")?;
     cfg.noise = Noise::Datasheet;
     s.recording.gyr = sim(&cfg, "6.3.3")?.recording.gyr;
