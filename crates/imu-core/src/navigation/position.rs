@@ -230,7 +230,8 @@ pub struct TrackSummary {
     pub smoothed: bool,
     /// Magnetometer heading updates applied (0 when heading is unobservable: no clean magnetometer).
     pub heading_updates: usize,
-    /// Level-floor height resets applied (0 when off or for the thesis pipeline).
+    /// Level-floor height updates applied, one per still sample once its floor is known (0 when off or
+    /// for the thesis pipeline).
     #[serde(default)]
     pub height_resets: usize,
     /// Time until 1 m off without aiding, from the recording's own still-period noise and the assumed
@@ -252,7 +253,7 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height resets; drift budget: {}",
+            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height updates (one per still sample on a known floor); drift budget: {}",
             self.method.as_str(),
             if self.smoothed { "smoothed forward-backward" } else { "forward only" },
             self.distance_m,

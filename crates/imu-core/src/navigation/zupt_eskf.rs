@@ -500,7 +500,7 @@ pub struct EskfTrack {
     pub bias_g: Vector3<f64>,
     /// Number of magnetometer heading updates applied.
     pub heading_updates: usize,
-    /// Number of level-floor height resets applied.
+    /// Number of level-floor height updates applied (one per still sample once its floor is known).
     pub height_updates: usize,
     /// Final 1-sigma position uncertainty (root of the trace of the position block), m.
     pub position_sigma_m: f64,
