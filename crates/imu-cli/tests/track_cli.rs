@@ -114,7 +114,10 @@ fn level_floor_closes_the_xio_short_walk_and_can_be_turned_off() {
         (x * x + y * y + z * z).sqrt() <= 0.082,
         "end point ({x}, {y}, {z})"
     );
-    assert!(!stdout.contains(" 0 level-floor height updates"), "{stdout}");
+    assert!(
+        !stdout.contains(" 0 level-floor height updates"),
+        "{stdout}"
+    );
     let ((_, _, z_free), stdout) = run(&["--level-floor", "0"], "walk_free.csv");
     assert!(z_free > 0.2, "false climb without the floor: {z_free} m");
     assert!(stdout.contains(" 0 level-floor height updates"), "{stdout}");
