@@ -117,15 +117,7 @@ pub fn PositionScreen() -> impl IntoView {
             _ => "ZUPT filter",
         };
         job.start(track, Some(label), move |r| {
-            let r = r.and_then(track_result).map(|mut d| {
-                if hand_held && threshold.is_none() {
-                    // `TrackOptions::hand_held` fixes gamma: say so rather than "given by the user".
-                    d.threshold_reason = Some(
-                        "the fixed threshold of the hand-on-a-table mode (a board on a table is truly still between pushes); type one to override it".into(),
-                    );
-                }
-                d
-            });
+            let r = r.and_then(track_result);
             finish(r);
         });
     };

@@ -276,10 +276,22 @@ mod tests {
             assert!(e.contains("leave the box empty"), "{bad}: {e}");
         }
         let rec = push();
-        let run = |threshold: Option<f64>| {
-            let job = track_job(&rec, None, TrackMethod::Zupt, false, threshold).unwrap();
+        let run_as = |hand_held: bool, threshold: Option<f64>| {
+            let job = track_job(&rec, None, TrackMethod::Zupt, hand_held, threshold).unwrap();
             track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
         };
+        let run = |threshold: Option<f64>| run_as(false, threshold);
+        // The hand mode's fixed threshold is said to be the mode's; a typed one overrides it.
+        let hand = run_as(true, None).threshold_reason.unwrap();
+        assert!(
+            hand.contains("3.000e2") && hand.contains("hand-on-a-table mode"),
+            "{hand}"
+        );
+        let hand = run_as(true, Some(5e4)).threshold_reason.unwrap();
+        assert!(
+            hand.contains("5.000e4 given by the user (override)"),
+            "{hand}"
+        );
         let auto = run(None);
         let reason = auto.threshold_reason.clone().unwrap();
         assert!(!reason.contains("override"), "{reason}");

@@ -48,6 +48,8 @@ pub enum ThresholdSource {
     Override,
     /// Chosen from the recording's own detector statistic.
     Adaptive,
+    /// Fixed by the mounting mode (`TrackOptions::mode_threshold`: a board moved by hand on a table).
+    Mode,
 }
 
 /// The threshold a recording used, and why.
@@ -71,6 +73,18 @@ impl ThresholdChoice {
             source: ThresholdSource::Override,
             floor: None,
             reason: format!("threshold {gamma:.3e} given by the user (override)"),
+        }
+    }
+
+    /// The hand-on-a-table mode's fixed threshold (`TrackOptions::hand_held`).
+    pub fn of_mode(gamma: f64) -> Self {
+        ThresholdChoice {
+            gamma,
+            source: ThresholdSource::Mode,
+            floor: None,
+            reason: format!(
+                "threshold {gamma:.3e}: the fixed threshold of the hand-on-a-table mode (a board on a table is truly still between pushes); give one to override it"
+            ),
         }
     }
 }

@@ -56,8 +56,13 @@ pub struct TrackOptions {
     pub method: TrackMethod,
     /// Stance detector (used by both methods: the filter's updates, the thesis pipeline's rest period).
     pub detector: Detector,
-    /// Detector threshold gamma (an override); `None`: chosen from the recording (`adaptive`).
+    /// Detector threshold gamma (an override); `None`: the mode's (`mode_threshold`), else chosen from the
+    /// recording (`adaptive`).
     pub threshold: Option<f64>,
+    /// The mounting mode's fixed gamma, used when `threshold` is `None` (`hand_held`: a board on a table is
+    /// truly still, so no choice from the recording is needed); `None`: chosen from the recording.
+    #[serde(default)]
+    pub mode_threshold: Option<f64>,
     /// How the threshold is chosen from the recording when `threshold` is `None`.
     #[serde(default)]
     pub adaptive: AdaptiveThresholdOptions,
@@ -113,6 +118,7 @@ impl Default for TrackOptions {
             method: TrackMethod::Zupt,
             detector: s.detector,
             threshold: None,
+            mode_threshold: None,
             adaptive: s.adaptive,
             smooth: true,
             window: s.window,
@@ -152,7 +158,7 @@ impl TrackOptions {
     pub fn hand_held() -> Self {
         TrackOptions {
             detector: Detector::Shoe,
-            threshold: Some(300.0),
+            mode_threshold: Some(300.0),
             window: 101,
             min_still_s: 0.3,
             zero_rate: true,
@@ -173,7 +179,7 @@ impl TrackOptions {
     pub fn stance(&self) -> StanceOptions {
         StanceOptions {
             detector: self.detector,
-            threshold: self.threshold,
+            threshold: self.threshold.or(self.mode_threshold),
             window: self.window,
             sigma_a_mps2: self.detector_sigma_a_mps2,
             sigma_w_rad_s: self.detector_sigma_w_rad_s,
@@ -308,7 +314,10 @@ pub fn track(
     if !progress.report(0.0, "detecting still periods") {
         return Err(TrackError::Cancelled);
     }
-    let (stance, threshold) = detect_stance_adaptive(acc, gyr, &rec.t_s, &opts.stance());
+    let (stance, mut threshold) = detect_stance_adaptive(acc, gyr, &rec.t_s, &opts.stance());
+    if let (None, Some(g)) = (opts.threshold, opts.mode_threshold) {
+        threshold = ThresholdChoice::of_mode(g);
+    }
     let init = zupt_eskf::initial_window(&stance, n);
     let use_mag = match opts.magnetometer {
         None => cal.is_some_and(|c| c.get(SensorKind::Magnetometer).is_some()),
@@ -417,6 +426,7 @@ pub fn track_csv(t: &Track) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::navigation::adaptive_threshold::ThresholdSource;
     use crate::progress::Silent;
 
     fn still_then_push() -> Recording {
@@ -440,6 +450,10 @@ mod tests {
                 ..TrackOptions::hand_held()
             };
             let t = track(&r, None, &opts, &mut Silent).unwrap();
+            // The hand mode's fixed gamma is said to be the mode's, not the user's.
+            let c = t.summary.threshold.as_ref().unwrap();
+            assert_eq!((c.gamma, c.source), (300.0, ThresholdSource::Mode));
+            assert!(c.reason.contains("hand-on-a-table mode"), "{}", c.reason);
             // One leg of 0.5 m along x (noise-free simulation).
             let end = t.position_m.last().unwrap();
             assert!((end.norm() - 0.5).abs() < 0.005, "{method:?}: {end}");
