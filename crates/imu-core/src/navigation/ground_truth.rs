@@ -116,18 +116,16 @@ impl GroundTruth {
         let truth: Vec<Vector3<f64>> = self.position_m.iter().map(|&p| p.into()).collect();
         match self.source {
             TruthSource::PyShoeVicon => {
-                let s: PyShoeScore = pyshoe_score::score(track_m, &truth);
                 // The estimate as PyShoe aligns it (in its reflected frame), then both reflected back
                 // (y -> -y is its own inverse) so that the plot is right-handed.
-                let est = pyshoe_score::to_pyshoe_frame(track_m);
-                let (al, _) = pyshoe_score::align_plots(&est, &truth);
+                let (s, aligned): (PyShoeScore, _) = pyshoe_score::score_and_align(track_m, &truth);
                 Ok(TruthComparison {
                     source: self.source,
                     armse_m: s.armse_m,
                     armse_rounded_m: s.armse_rounded_m,
                     armse_least_squares_m: s.armse_least_squares_m,
                     align_index: s.align_index,
-                    track_m: pyshoe_score::to_pyshoe_frame(&al.apply_all(&est)),
+                    track_m: pyshoe_score::to_pyshoe_frame(&aligned),
                     truth_m: pyshoe_score::to_pyshoe_frame(&truth),
                 })
             }

@@ -69,17 +69,27 @@ pub fn align_plots(est: &[Vector3<f64>], truth: &[Vector3<f64>]) -> (Alignment, 
 
 /// Scores a right-handed z-up track (`track_m`, one position per sample) against PyShoe's `vicon_m`.
 pub fn score(track_m: &[Vector3<f64>], vicon_m: &[Vector3<f64>]) -> PyShoeScore {
+    score_and_align(track_m, vicon_m).0
+}
+
+/// `score`, and the estimate as PyShoe's alignment left it (in PyShoe's reflected frame, beside `vicon_m`).
+pub fn score_and_align(
+    track_m: &[Vector3<f64>],
+    vicon_m: &[Vector3<f64>],
+) -> (PyShoeScore, Vec<Vector3<f64>>) {
     let est = to_pyshoe_frame(track_m);
     let (al, ind) = align_plots(&est, vicon_m);
-    let armse_m = armse(&al.apply_all(&est), vicon_m, 2);
+    let aligned = al.apply_all(&est);
+    let armse_m = armse(&aligned, vicon_m, 2);
     let ls = align_least_squares(&est, vicon_m);
-    PyShoeScore {
+    let s = PyShoeScore {
         armse_m,
         armse_rounded_m: (armse_m * 1e3).round() / 1e3,
         armse_least_squares_m: armse(&ls.apply_all(&est), vicon_m, 2),
         align_index: ind,
         yaw_rad: al.yaw_rad,
-    }
+    };
+    (s, aligned)
 }
 
 #[cfg(test)]
