@@ -9,13 +9,12 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { serve } from './serve.mjs';
-import { launch, inkedPixels, colouredPixels } from './browser.mjs';
+import { inkedPixels, colouredPixels } from './browser.mjs';
 import { runCalibrateChecks } from './checks-calibrate.mjs';
 import { runAppChecks } from './checks-app.mjs';
 import { runThesisChecks } from './checks-thesis.mjs';
 import { runPositionChecks } from './checks-position.mjs';
-import { tally, check, assert, waitFor } from './harness.mjs';
+import { tally, check, assert, waitFor, openSuite } from './harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
@@ -30,24 +29,10 @@ async function statNumber(page, label) {
 }
 
 async function main() {
-  assert(fs.existsSync(path.join(DIST, 'index.html')), `no ${DIST}/index.html: run trunk build --release first`);
   fs.mkdirSync(OUT, { recursive: true });
   fs.mkdirSync(TMP, { recursive: true });
   fs.mkdirSync(DOCS, { recursive: true });
-  const server = await serve(DIST);
-  const browser = await launch();
-  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
-  const page = await context.newPage();
-  const pageErrors = [];
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    // Failed loads are judged by their URL below (a missing favicon is fine).
-    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
-  });
-  page.on('response', (r) => {
-    if (r.status() >= 400 && !/\/favicon\.ico$/.test(r.url())) pageErrors.push(`${r.status()} ${r.url()}`);
-  });
-  const shot = (name) => page.screenshot({ path: path.join(OUT, `${name}.png`), fullPage: true });
+  const { server, browser, context, page, pageErrors, shot } = await openSuite(DIST, OUT);
 
   try {
     await check('the page opens and mounts the app', async () => {

@@ -1,5 +1,11 @@
 // The checks' harness shared by e2e.mjs (the whole suite) and run-one.mjs (one area): `check` prints one line
-// per check and counts it, `assert` throws with a message, `waitFor` polls until a condition holds.
+// per check and counts it, `assert` throws with a message, `waitFor` polls until a condition holds; `openSuite`
+// serves DIST and opens the first page with its error log.
+
+import fs from 'node:fs';
+import path from 'node:path';
+import { serve } from './serve.mjs';
+import { launch } from './browser.mjs';
 
 export const tally = { passed: 0, failed: 0, failures: [] };
 
@@ -31,4 +37,25 @@ export async function waitFor(fn, timeoutMs, what) {
     await new Promise((r) => setTimeout(r, 200));
   }
   throw new Error(`timed out after ${timeoutMs} ms waiting for ${what} (last: ${JSON.stringify(last)})`);
+}
+
+// Serves DIST, launches Chromium and opens a desktop page whose uncaught errors, console errors and failed
+// loads (a missing favicon aside) go to `pageErrors`; `shot(name)` saves a full-page screenshot in OUT.
+export async function openSuite(DIST, OUT) {
+  assert(fs.existsSync(path.join(DIST, 'index.html')), `no ${DIST}/index.html: run trunk build --release first`);
+  const server = await serve(DIST);
+  const browser = await launch();
+  const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => {
+    // Failed loads are judged by their URL below (a missing favicon is fine).
+    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
+  });
+  page.on('response', (r) => {
+    if (r.status() >= 400 && !/\/favicon\.ico$/.test(r.url())) pageErrors.push(`${r.status()} ${r.url()}`);
+  });
+  const shot = (name) => page.screenshot({ path: path.join(OUT, `${name}.png`), fullPage: true });
+  return { server, browser, context, page, pageErrors, shot };
 }

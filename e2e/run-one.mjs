@@ -4,9 +4,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { serve } from './serve.mjs';
-import { launch } from './browser.mjs';
-import { tally, check, assert, waitFor } from './harness.mjs';
+import { tally, check, assert, waitFor, openSuite } from './harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const DIST = path.resolve(process.env.DIST || path.join(here, '..', 'dist'));
@@ -26,13 +24,7 @@ if (!modules[area]) {
 
 fs.mkdirSync(OUT, { recursive: true });
 fs.mkdirSync(TMP, { recursive: true });
-const server = await serve(DIST);
-const browser = await launch();
-const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
-const page = await context.newPage();
-const pageErrors = [];
-page.on('pageerror', (e) => pageErrors.push(String(e)));
-const shot = (name) => page.screenshot({ path: path.join(OUT, `${name}.png`), fullPage: true });
+const { server, browser, context, page, pageErrors, shot } = await openSuite(DIST, OUT);
 try {
   const [file, fn] = modules[area];
   const mod = await import(file);
