@@ -15,7 +15,6 @@
 #[path = "common/pyshoe_trials.rs"]
 mod trials;
 
-use imu_core::io::import::xio;
 use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
 use imu_core::navigation::position::{track, TrackOptions};
 use imu_core::navigation::pyshoe_score::{score, PyShoeScore};
@@ -326,13 +325,8 @@ fn main() {
         );
     }
     // x-io's closed loops with the code defaults.
-    for (name, xio_m) in [("short_walk.csv", 0.082), ("long_walk.csv", 0.421)] {
-        let path = format!(
-            "{}/../../tests/fixtures/xio-gait/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let text = std::fs::read_to_string(&path).expect("x-io fixture");
-        let rec = xio::read_ngimu(&text).expect("NGIMU").recording;
+    for (name, xio_m) in trials::XIO_LOOPS {
+        let rec = trials::xio_walk(name).expect("x-io fixture");
         let t = track(&rec, None, &TrackOptions::default(), &mut Silent).expect("a track");
         let end = t.position_m.last().expect("samples") - t.position_m[0];
         println!(

@@ -154,15 +154,8 @@ fn xio_loops() -> Result<(), String> {
         },
         ..d
     };
-    for (name, xio_m) in [("short_walk.csv", 0.082), ("long_walk.csv", 0.421)] {
-        let path = format!(
-            "{}/../../tests/fixtures/xio-gait/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
-        let rec = imu_core::io::import::xio::read_ngimu(&text)
-            .map_err(|e| e.to_string())?
-            .recording;
+    for (name, xio_m) in trials::XIO_LOOPS {
+        let rec = trials::xio_walk(name)?;
         let t = track(&rec, None, &o, &mut imu_core::Silent).map_err(|e| e.to_string())?;
         let end = t.position_m[t.position_m.len() - 1] - t.position_m[0];
         println!(

@@ -23,15 +23,8 @@ fn overlaps(a: &Range<usize>, b: &Range<usize>) -> bool {
 /// x-io's closed loops (no labels): the still runs with the gaps between them, before and after joining
 /// runs closer than `min_gap_s`, and the onset-to-onset period.
 fn xio(opts: &imu_core::navigation::stance_detector::StanceOptions) -> Result<(), String> {
-    for name in ["short_walk.csv", "long_walk.csv"] {
-        let path = format!(
-            "{}/../../tests/fixtures/xio-gait/{name}",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
-        let rec = imu_core::io::import::xio::read_ngimu(&text)
-            .map_err(|e| e.to_string())?
-            .recording;
+    for (name, _) in trials::XIO_LOOPS {
+        let rec = trials::xio_walk(name)?;
         let acc = rec.acc().map_err(|e| e.to_string())?;
         let gyr = rec.gyr().map_err(|e| e.to_string())?;
         for gap in [0.0, opts.min_gap_s] {

@@ -1,5 +1,6 @@
 //! The 16 PyShoe Vicon trials of `tests/fixtures/pyshoe-vicon` (gzip-compressed CSV) and PyShoe's per-trial
-//! optimised results (`trials.json`), for the cross-validation bench and the tests.
+//! optimised results (`trials.json`), for the cross-validation bench and the tests; and x-io's two closed
+//! NGIMU loops (`tests/fixtures/xio-gait`), which the same bench and examples check beside them.
 
 use imu_core::io::import::pyshoe::{self, PyShoeTrial};
 use std::io::Read;
@@ -73,4 +74,20 @@ pub fn vicon_still(
             dt > 0.0 && (vicon_m[b] - vicon_m[a]).norm() / dt < max_speed_mps
         })
         .collect()
+}
+
+/// x-io's closed-loop walk `name` (`short_walk.csv` or `long_walk.csv`), with x-io's published end-to-start
+/// distance for it, m.
+pub const XIO_LOOPS: [(&str, f64); 2] = [("short_walk.csv", 0.082), ("long_walk.csv", 0.421)];
+
+/// Reads x-io's NGIMU walk `name` from `tests/fixtures/xio-gait`.
+pub fn xio_walk(name: &str) -> Result<imu_core::Recording, String> {
+    let path = format!(
+        "{}/../../tests/fixtures/xio-gait/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+    Ok(imu_core::io::import::xio::read_ngimu(&text)
+        .map_err(|e| format!("{path}: {e}"))?
+        .recording)
 }
