@@ -101,9 +101,7 @@ pub fn recording_counts_for(step: Step, owner: Option<(u64, Step)>, current_id: 
     recording_step(owner, current_id).is_none_or(|s| s == step)
 }
 
-pub use imu_core::calibration::result_check::{
-    mag_noise_pct, GYRO_SCALE_LIMIT, MAG_FAIL_GAPS_PCT, MAG_FIT_MARGIN_PCT,
-};
+pub use imu_core::calibration::result_check::mag_noise_pct;
 
 /// Why a solved result visibly failed, in one sentence, or `None` (`result_check::failure` on the outcome).
 pub fn failure_of(
