@@ -4,7 +4,6 @@
 
 use imu_core::calibration::CalibrationSet;
 use imu_core::navigation::position::{TrackMethod, TrackOptions};
-use imu_core::navigation::stance_detector::{stance_periods, MIN_SWING_S};
 use imu_core::Recording;
 use nalgebra::Vector3;
 
@@ -71,7 +70,7 @@ pub struct PositionResult {
     /// The stance threshold the track used and why (the ZUPT filter and the thesis pipeline).
     pub threshold_reason: Option<String>,
     /// The sample in the middle of each detected stance (still runs joined across less than a swing,
-    /// `stance_periods`: one per footfall); empty for the plain integration.
+    /// `Track::footfalls`: one per footfall); empty for the plain integration.
     pub stance_mid: Vec<usize>,
 }
 
@@ -138,7 +137,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
             end_to_start_m,
             summary,
             threshold,
-            stance,
+            footfalls,
             ..
         } => {
             if position_m.len() != t_s.len() || velocity_mps.len() != t_s.len() {
@@ -158,9 +157,9 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
                 distance_m,
                 end_to_start_m,
                 threshold_reason: threshold.map(|c| c.reason),
-                stance_mid: stance_periods(&stance, &t_s, MIN_SWING_S)
+                stance_mid: footfalls
                     .into_iter()
-                    .map(|r| (r.start + r.end) / 2)
+                    .map(|(start, end)| (start + end) / 2)
                     .filter(|&k| k < t_s.len())
                     .collect(),
                 t_s,
@@ -332,6 +331,7 @@ mod tests {
             position_m: vec![[0.0; 3]],
             velocity_mps: vec![[0.0; 3]; 2],
             stance: vec![true; 2],
+            footfalls: vec![(0, 2)],
             distance_m: 0.0,
             end_to_start_m: 0.0,
             summary: String::new(),

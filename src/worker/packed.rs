@@ -291,6 +291,7 @@ mod tests {
             position_m: (0..n).map(|i| [i as f64, 0.5, -1e-9]).collect(),
             velocity_mps: (0..n).map(|i| [0.1, i as f64 * 1e-6, 0.0]).collect(),
             stance: (0..n).map(|i| i % 3 == 0).collect(),
+            footfalls: vec![(0, 1), (3, 4)],
             distance_m: 1.5,
             end_to_start_m: 1.25,
             summary: "zupt: 1.5 m".into(),

@@ -121,6 +121,9 @@ pub enum JobResult {
         position_m: Vec<[f64; 3]>,
         velocity_mps: Vec<[f64; 3]>,
         stance: Vec<bool>,
+        /// The stances, one per footfall, as sample index ranges [start, end) (`Track::footfalls`).
+        #[serde(default)]
+        footfalls: Vec<(usize, usize)>,
         /// Path length, m.
         distance_m: f64,
         /// Distance of the last position from the first, m.

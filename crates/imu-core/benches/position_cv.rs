@@ -83,6 +83,8 @@ struct Result1 {
     score: PyShoeScore,
     /// Stances (still runs joined across a swing's `MIN_SWING_S`: `TrackSummary::stance_periods`).
     onsets: usize,
+    /// The same as index ranges (`Track::footfalls`).
+    footfalls: Vec<std::ops::Range<usize>>,
     /// The detector's still runs before any gap is filled (`min_gap_s` 0).
     raw_runs: usize,
     gamma: f64,
@@ -171,6 +173,7 @@ fn main() {
                     Result1 {
                         score: score(&tr.position_m, &t.data.vicon_m),
                         onsets: tr.summary.stance_periods,
+                        footfalls: tr.footfalls,
                         raw_runs: stance_onsets(&raw),
                         gamma: tr.summary.threshold.as_ref().map_or(f64::NAN, |c| c.gamma),
                     }
@@ -241,6 +244,8 @@ fn main() {
     println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | still runs / label runs | Vicon stances | gamma |");
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut out_ratios = Vec::new();
+    // The walks whose footfalls are off the labels, with what the labels do not shape (`label_audit`).
+    let mut audits = Vec::new();
     // Stance onsets within 10 % of the labels, on the walks (2018-02-09 is hand-carried, not a walk).
     let (mut walks, mut onsets_ok, mut raw_ok, mut vicon_ok) = (0, 0, 0, 0);
     let within = |a: usize, b: usize| (a as f64 - b as f64).abs() <= 0.1 * b.max(1) as f64;
@@ -255,6 +260,9 @@ fn main() {
                 onsets_ok += usize::from(within(r.onsets, labelled[t]));
                 raw_ok += usize::from(within(r.onsets, labelled_raw[t]));
                 vicon_ok += usize::from(within(r.onsets, vicon[t]));
+                if !within(r.onsets, labelled[t]) {
+                    audits.push((t, trials::label_audit(&tr.data, &r.footfalls)));
+                }
             }
             println!(
                 "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {} / {} | {} | {:.2e} |",
@@ -280,6 +288,39 @@ fn main() {
          stance onsets within 10 % of the labelled stances on {onsets_ok} of {walks} walking trials \
          (of the raw label runs: {raw_ok}; of the Vicon stances: {vicon_ok})"
     );
+    for (t, a) in &audits {
+        let span = |v: &mut dyn Iterator<Item = f64>| {
+            let v: Vec<f64> = v.collect();
+            let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            if v.is_empty() {
+                "-".to_string()
+            } else {
+                format!("{lo:.3}-{hi:.3}")
+            }
+        };
+        println!(
+            "  {}: {} footfalls for {} labelled stances; the {} footfalls without a label start {} s after the one before \
+             (median stride {:.3} s), the shoe's Vicon speed in them down to {} m/s ({:.3} m/s in the footfalls both have){}",
+            all[*t].info.trial,
+            a.footfalls,
+            a.labelled,
+            a.unlabelled.len(),
+            span(&mut a.unlabelled.iter().filter_map(|u| u.after_s)),
+            a.stride_s,
+            span(&mut a.unlabelled.iter().map(|u| u.lowest_speed_mps)),
+            a.agreed_speed_mps,
+            if a.missed.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; {} labelled stances without a footfall (Vicon speed down to {} m/s)",
+                    a.missed.len(),
+                    span(&mut a.missed.iter().map(|u| u.lowest_speed_mps))
+                )
+            },
+        );
+    }
     let all_c = best_on(&|_| true);
     let d = TrackOptions::default();
     let code = Candidate {

@@ -5,7 +5,7 @@
 //! merged (one detected run over several labelled ones) and spurious (a detected run over no label).
 //! The labels' own short runs and short gaps (flicker) are counted too.
 //!
-//! `cargo run --release -p imu-core --example stance_diagnostics [-- TRIAL ...|xio]` (track defaults; `DUMP=dir`
+//! `cargo run --release -p imu-core --example stance_diagnostics [-- TRIAL ...|xio|gap|audit]` (track defaults; `DUMP=dir`
 //! also writes `dir/TRIAL.csv`: t_s, the statistic, detected and labelled flags).
 
 #[path = "../benches/common/pyshoe_trials.rs"]
@@ -91,6 +91,46 @@ fn gap_effect() -> Result<(), String> {
     Ok(())
 }
 
+/// `audit`: on each walk, the footfalls (`stance_detector::footfalls`, track defaults) against PyShoe's
+/// labelled stances (runs of `zv_shoe_opt` joined the same way), and for each one the other side lacks,
+/// the two independent witnesses: how low the shoe's Vicon speed gets in it (against the median over
+/// the footfalls both agree on) and how long after the footfall before it it starts (against the
+/// median stride, onset to onset).
+fn label_audit(opts: &imu_core::navigation::stance_detector::StanceOptions) -> Result<(), String> {
+    use imu_core::navigation::stance_detector::detect_stances;
+    for t in trials::load_all()? {
+        if t.session == "2018-02-09" {
+            continue; // hand-carried, not a walk
+        }
+        let rec = &t.data.recording;
+        let acc = rec.acc().map_err(|e| e.to_string())?;
+        let gyr = rec.gyr().map_err(|e| e.to_string())?;
+        let feet = detect_stances(acc, gyr, &rec.t_s, opts).stances;
+        let a = trials::label_audit(&t.data, &feet);
+        println!(
+            "{}: {} footfalls, {} labelled stances; median stride {:.3} s; median lowest Vicon speed in the footfalls both have {:.3} m/s",
+            t.info.trial, a.footfalls, a.labelled, a.stride_s, a.agreed_speed_mps
+        );
+        for u in &a.unlabelled {
+            println!(
+                "  footfall without a label at {:.2} s ({:.3} s long): lowest Vicon speed {:.3} m/s, {}",
+                u.t_s,
+                u.len_s,
+                u.lowest_speed_mps,
+                u.after_s
+                    .map_or("the first".into(), |s| format!("{s:.3} s after the footfall before"))
+            );
+        }
+        for u in &a.missed {
+            println!(
+                "  labelled stance without a footfall at {:.2} s ({:.3} s long): lowest Vicon speed {:.3} m/s",
+                u.t_s, u.len_s, u.lowest_speed_mps
+            );
+        }
+    }
+    Ok(())
+}
+
 fn main() -> Result<(), String> {
     let only: Vec<String> = std::env::args().skip(1).collect();
     let opts = TrackOptions::default().stance();
@@ -99,6 +139,9 @@ fn main() -> Result<(), String> {
     }
     if only.iter().any(|a| a == "gap") {
         return gap_effect();
+    }
+    if only.iter().any(|a| a == "audit") {
+        return label_audit(&opts);
     }
     for t in trials::load_all()? {
         if !only.is_empty() && !only.contains(&t.info.trial) {

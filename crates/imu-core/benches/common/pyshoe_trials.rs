@@ -66,12 +66,25 @@ pub fn vicon_still(
     vicon_m: &[nalgebra::Vector3<f64>],
     max_speed_mps: f64,
 ) -> Vec<bool> {
+    vicon_speed(t_s, vicon_m)
+        .into_iter()
+        .map(|v| v < max_speed_mps)
+        .collect()
+}
+
+/// The shoe's Vicon speed at each sample, m/s: central difference of `vicon_m` over +-4 samples
+/// (+-20 ms); infinite where the times do not increase.
+pub fn vicon_speed(t_s: &[f64], vicon_m: &[nalgebra::Vector3<f64>]) -> Vec<f64> {
     let n = t_s.len().min(vicon_m.len());
     (0..n)
         .map(|k| {
             let (a, b) = (k.saturating_sub(4), (k + 4).min(n - 1));
             let dt = t_s[b] - t_s[a];
-            dt > 0.0 && (vicon_m[b] - vicon_m[a]).norm() / dt < max_speed_mps
+            if dt > 0.0 {
+                (vicon_m[b] - vicon_m[a]).norm() / dt
+            } else {
+                f64::INFINITY
+            }
         })
         .collect()
 }
@@ -90,4 +103,86 @@ pub fn xio_walk(name: &str) -> Result<imu_core::Recording, String> {
     Ok(imu_core::io::import::xio::read_ngimu(&text)
         .map_err(|e| format!("{path}: {e}"))?
         .recording)
+}
+
+/// One stance that one side has and the other lacks (`label_audit`).
+pub struct Unmatched {
+    /// Start, s of `t_s`, and length, s (printed by `examples/stance_diagnostics`, not the bench).
+    #[allow(dead_code)]
+    pub t_s: f64,
+    #[allow(dead_code)]
+    pub len_s: f64,
+    /// The lowest Vicon speed of the shoe in it, m/s.
+    pub lowest_speed_mps: f64,
+    /// From the start of the footfall before to its start, s (`None` for the first).
+    pub after_s: Option<f64>,
+}
+
+/// The footfalls of a trial against PyShoe's labelled stances (runs of `zv_shoe_opt` joined across
+/// `MIN_SWING_S`), with the two witnesses the labels do not shape: the shoe's Vicon speed and the stride.
+pub struct LabelAudit {
+    pub footfalls: usize,
+    pub labelled: usize,
+    /// Median onset-to-onset time of the footfalls, s.
+    pub stride_s: f64,
+    /// Median lowest Vicon speed in the footfalls that overlap a labelled stance, m/s.
+    pub agreed_speed_mps: f64,
+    /// Footfalls over no labelled stance.
+    pub unlabelled: Vec<Unmatched>,
+    /// Labelled stances over no footfall.
+    pub missed: Vec<Unmatched>,
+}
+
+fn overlaps(a: &std::ops::Range<usize>, b: &std::ops::Range<usize>) -> bool {
+    a.start < b.end && b.start < a.end
+}
+
+fn median_of(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+pub fn label_audit(trial: &PyShoeTrial, feet: &[std::ops::Range<usize>]) -> LabelAudit {
+    use imu_core::navigation::stance_detector::{stance_periods, MIN_SWING_S};
+    let ts = &trial.recording.t_s;
+    let labels = stance_periods(&trial.zv, ts, MIN_SWING_S);
+    let speed = vicon_speed(ts, &trial.vicon_m);
+    let lowest = |r: &std::ops::Range<usize>| {
+        speed[r.start.min(speed.len())..r.end.min(speed.len())]
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let unmatched = |r: &std::ops::Range<usize>, after_s: Option<f64>| Unmatched {
+        t_s: ts[r.start],
+        len_s: ts[r.end - 1] - ts[r.start],
+        lowest_speed_mps: lowest(r),
+        after_s,
+    };
+    LabelAudit {
+        footfalls: feet.len(),
+        labelled: labels.len(),
+        stride_s: median_of(
+            feet.windows(2)
+                .map(|w| ts[w[1].start] - ts[w[0].start])
+                .collect(),
+        ),
+        agreed_speed_mps: median_of(
+            feet.iter()
+                .filter(|f| labels.iter().any(|l| overlaps(f, l)))
+                .map(lowest)
+                .collect(),
+        ),
+        unlabelled: feet
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| !labels.iter().any(|l| overlaps(f, l)))
+            .map(|(i, f)| unmatched(f, i.checked_sub(1).map(|p| ts[f.start] - ts[feet[p].start])))
+            .collect(),
+        missed: labels
+            .iter()
+            .filter(|l| !feet.iter().any(|f| overlaps(f, l)))
+            .map(|l| unmatched(l, None))
+            .collect(),
+    }
 }

@@ -9,7 +9,7 @@ use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdC
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::level_floor::LevelFloorOptions;
 use crate::navigation::stance_detector::{
-    detect_stance_adaptive, stance_onsets, stance_periods, Detector, StanceOptions, MIN_SWING_S,
+    detect_stances, stance_onsets, Detector, StanceDetection, StanceOptions, MIN_SWING_S,
 };
 use crate::navigation::thesis_pipeline::{thesis_track, RotationForm, ThesisError, ThesisOptions};
 use crate::navigation::track_metrics;
@@ -224,8 +224,8 @@ pub struct TrackSummary {
     /// several when it rolls).
     #[serde(default)]
     pub stances: usize,
-    /// Number of stance periods: the still runs joined across moving gaps shorter than a swing
-    /// (`stance_detector::stance_periods`, `MIN_SWING_S`), one per footfall.
+    /// Number of stance periods, one per footfall: the runs of T < gamma joined across moving gaps
+    /// shorter than a swing (`MIN_SWING_S`; `stance_detector::footfalls`).
     #[serde(default)]
     pub stance_periods: usize,
     /// The detector threshold used and why (chosen from the recording, or the user's override).
@@ -286,8 +286,10 @@ pub struct Track {
     pub position_m: Vec<Vector3<f64>>,
     /// m/s.
     pub velocity_mps: Vec<Vector3<f64>>,
-    /// Still flags of the stance detector.
+    /// Still flags of the stance detector (where zero-velocity updates applied).
     pub stance: Vec<bool>,
+    /// The stances, one per footfall, as sample index ranges (`stance_detector::footfalls`).
+    pub footfalls: Vec<std::ops::Range<usize>>,
     pub summary: TrackSummary,
 }
 
@@ -314,7 +316,11 @@ pub fn track(
     if !progress.report(0.0, "detecting still periods") {
         return Err(TrackError::Cancelled);
     }
-    let (stance, mut threshold) = detect_stance_adaptive(acc, gyr, &rec.t_s, &opts.stance());
+    let StanceDetection {
+        still: stance,
+        stances: footfalls,
+        mut threshold,
+    } = detect_stances(acc, gyr, &rec.t_s, &opts.stance());
     if let (None, Some(g)) = (opts.threshold, opts.mode_threshold) {
         threshold = ThresholdChoice::of_mode(g);
     }
@@ -386,7 +392,7 @@ pub fn track(
         duration_s: rec.t_s[n - 1] - rec.t_s[0],
         stance_fraction: stance.iter().filter(|&&s| s).count() as f64 / n as f64,
         stances: stance_onsets(&stance),
-        stance_periods: stance_periods(&stance, &rec.t_s, MIN_SWING_S).len(),
+        stance_periods: footfalls.len(),
         threshold: Some(threshold),
         smoothed,
         heading_updates,
@@ -398,6 +404,7 @@ pub fn track(
         position_m,
         velocity_mps,
         stance,
+        footfalls,
         summary,
     })
 }

@@ -112,10 +112,11 @@ impl Default for StanceOptions {
 }
 
 /// The shortest swing of a foot, s: at walking and running paces the swing takes 35-60 % of a 0.7-1.3 s
-/// stride, 0.3 s or more. Still runs closer than this belong to one stance (`stance_periods`): on the
-/// 14 PyShoe walks the detector's runs joined so are within 10 % of the stances of the Vicon foot speed
-/// (joined the same way) on 12, PyShoe's labels joined so on 10 (`benches/position_cv.rs`); on x-io's
-/// loops the gaps between still runs are either under 0.22 s or over 0.81 s.
+/// stride, 0.3 s or more. Still runs closer than this belong to one stance (`stance_periods`,
+/// `footfalls`): on the 14 PyShoe walks, out of sample, the footfalls so counted are within 10 % of
+/// PyShoe's labels joined the same way on 12 and of the Vicon foot-speed stances on 12
+/// (`benches/position_cv.rs`); on x-io's loops the gaps between still runs are either under 0.22 s or
+/// over 0.81 s.
 pub const MIN_SWING_S: f64 = 0.3;
 
 /// The default `min_gap_s` (also for options serialised before it existed): 0, off, the
@@ -206,6 +207,29 @@ pub fn detect_stance_adaptive(
     t_s: &[f64],
     opts: &StanceOptions,
 ) -> (Vec<bool>, ThresholdChoice) {
+    let d = detect_stances(acc_mps2, gyr_rad_s, t_s, opts);
+    (d.still, d.threshold)
+}
+
+/// What the detector found in a recording (`detect_stances`).
+#[derive(Debug, Clone)]
+pub struct StanceDetection {
+    /// Still flags, one per sample: where the filter applies zero-velocity updates (runs shorter than
+    /// `min_still_s` dropped, gaps under `min_gap_s` filled).
+    pub still: Vec<bool>,
+    /// The stances, one per footfall, as index ranges (`footfalls`).
+    pub stances: Vec<std::ops::Range<usize>>,
+    /// The threshold used and why.
+    pub threshold: ThresholdChoice,
+}
+
+/// `detect_stance_adaptive` with the stances counted too.
+pub fn detect_stances(
+    acc_mps2: &[Vector3<f64>],
+    gyr_rad_s: &[Vector3<f64>],
+    t_s: &[f64],
+    opts: &StanceOptions,
+) -> StanceDetection {
     let stat = test_statistic(acc_mps2, gyr_rad_s, opts);
     let choice = match opts.threshold {
         Some(g) => ThresholdChoice::overridden(g),
@@ -228,9 +252,27 @@ pub fn detect_stance_adaptive(
     } else {
         1
     };
+    let stances = footfalls(&still, t_s);
     drop_short_runs(&mut still, min_len);
     merge_short_gaps(&mut still, t_s, opts.min_gap_s);
-    (still, choice)
+    StanceDetection {
+        still,
+        stances,
+        threshold: choice,
+    }
+}
+
+/// The footfalls in still flags taken straight from T < gamma: their runs joined across moving gaps
+/// shorter than a swing (`stance_periods`, `MIN_SWING_S`), however short each run is. T is a statistic
+/// over a window of W samples, so even one sample below gamma means W samples of a still foot, and a
+/// slow walker's stance can show only as runs of 0.015-0.04 s while the foot rolls from heel to toe
+/// (PyShoe's 2018-02-22, about 19 footfalls at a 1.4 s stride: counting after dropping the runs under
+/// a `min_still_s` of 0.04 s found 15). The filter still skips runs under `min_still_s`: alone, a run
+/// that short is as likely a dip in a swing; keeping every short run inside a stance for the filter
+/// was tried and took the hand-carried 2018-02-09 trials from 1.8x to 6.0x PyShoe's error out of
+/// sample (`benches/position_cv.rs`).
+pub fn footfalls(raw_still: &[bool], t_s: &[f64]) -> Vec<std::ops::Range<usize>> {
+    stance_periods(raw_still, t_s, MIN_SWING_S)
 }
 
 /// Median sample interval of `t_s`, s (0 when there is none).
@@ -459,6 +501,59 @@ mod tests {
         // The 0.7 s swing is never bridged, whatever the limit up to it.
         assert_eq!(stance_periods(&flags, &t, 0.69).len(), 6);
         assert_eq!(stance_periods(&flags, &t, 0.72).len(), 1);
+    }
+
+    /// A slow walker's stance seen only in glimpses: 200 Hz, still 1 s, then 4 strides of a 1 s swing and
+    /// a 0.18 s stance in which the foot rolls (still 6 samples, moving 6, three times over), a last
+    /// swing, then still 1 s. With W = 5 each glimpse leaves 2 samples below gamma, short of `min_still_s` (0.04 s, 8
+    /// samples): the filter's flags keep only the two long still periods, while `footfalls` counts
+    /// every stance once, each inside its stance, none in a swing.
+    #[test]
+    fn footfalls_count_a_stance_of_short_glimpses() {
+        let dt = 0.005;
+        let g = crate::navigation::strapdown::G_MPS2;
+        let (mut moving, mut stance_at) = (Vec::new(), Vec::new());
+        moving.extend(std::iter::repeat_n(false, 200));
+        for _ in 0..4 {
+            moving.extend(std::iter::repeat_n(true, 200));
+            stance_at.push(moving.len());
+            for _ in 0..3 {
+                moving.extend(std::iter::repeat_n(false, 6));
+                moving.extend(std::iter::repeat_n(true, 6));
+            }
+        }
+        moving.extend(std::iter::repeat_n(true, 200));
+        moving.extend(std::iter::repeat_n(false, 200));
+        let n = moving.len();
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let acc: Vec<Vector3<f64>> = (0..n)
+            .map(|k| Vector3::new(if moving[k] { 4.0 } else { 0.0 }, 0.0, g))
+            .collect();
+        let gyr: Vec<Vector3<f64>> = (0..n)
+            .map(|k| Vector3::new(0.0, if moving[k] { 2.0 } else { 1e-4 }, 0.0))
+            .collect();
+        let opts = StanceOptions {
+            threshold: Some(1e3),
+            min_still_s: 0.04,
+            ..Default::default()
+        };
+        let d = detect_stances(&acc, &gyr, &t, &opts);
+        assert_eq!(still_runs(&d.still), vec![0..198, n - 198..n]);
+        assert_eq!(d.stances.len(), 6, "{:?}", d.stances);
+        assert_eq!(d.stances[0], 0..198);
+        for (i, &s) in stance_at.iter().enumerate() {
+            let f = &d.stances[i + 1];
+            assert!(
+                f.start >= s && f.end <= s + 36,
+                "stance {i} at {s}: footfall {f:?}"
+            );
+        }
+        assert_eq!(d.stances[5], n - 198..n);
+        assert_eq!(
+            detect_stance_adaptive(&acc, &gyr, &t, &opts).0,
+            d.still,
+            "the same flags as detect_stance_adaptive"
+        );
     }
 
     #[test]
