@@ -30,6 +30,8 @@ struct Candidate {
     quantile: f64,
     margin_decades: f64,
     window_s: f64,
+    /// Windows counted for the floor: peak within this many decades of the strongest motion; 0: all.
+    motion_decades: f64,
     min_still_s: f64,
     /// Still runs closer than this are one stance, s (`StanceOptions::min_gap_s`).
     min_gap_s: f64,
@@ -49,6 +51,7 @@ impl Candidate {
                 quantile: self.quantile,
                 margin_decades: self.margin_decades,
                 window_s: self.window_s,
+                motion_decades: self.motion_decades,
                 ..d.adaptive
             },
             min_still_s: self.min_still_s,
@@ -65,10 +68,11 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}",
+            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}",
             self.quantile,
             self.margin_decades,
             self.window_s,
+            self.motion_decades,
             self.min_still_s,
             self.min_gap_s,
             self.zero_velocity_mps,
@@ -81,6 +85,10 @@ impl Candidate {
 
 struct Result1 {
     score: PyShoeScore,
+    /// The same trial with a wait of `WAIT_S` before and after (`trials::with_wait`), scored on the
+    /// walk's own samples, and its footfalls.
+    waited: PyShoeScore,
+    waited_onsets: usize,
     /// Stances (still runs joined across a swing's `MIN_SWING_S`: `TrackSummary::stance_periods`).
     onsets: usize,
     /// The same as index ranges (`Track::footfalls`).
@@ -100,34 +108,49 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
+/// The wait before and after each walk in its second run, s: long enough that the still windows
+/// outnumber the walk's (the trials are 19-77 s long).
+const WAIT_S: f64 = 20.0;
+
 fn main() {
     let all = trials::load_all().expect("the PyShoe fixtures");
+    let waited: Vec<(imu_core::Recording, std::ops::Range<usize>)> = all
+        .iter()
+        .map(|t| trials::with_wait(&t.data, WAIT_S))
+        .collect();
     let mut grid = Vec::new();
-    for &quantile in &[0.75, 0.9] {
+    // The quantile 0.9 was chosen by no held-out session of the 640-candidate grids (always 0.75):
+    // thinned to keep the run short now that every track runs twice.
+    for &quantile in &[0.75] {
         for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
-            for &window_s in &[1.0, 2.0] {
-                for &min_still_s in &[0.02, 0.04] {
-                    // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
-                    // either: a 1280-candidate run, thinned to keep the run short).
-                    for &min_gap_s in &[0.0, MIN_SWING_S] {
-                        for &zero_velocity_mps in &[0.01, 0.003] {
-                            for &acc_noise in &[0.01, 0.035] {
-                                // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
-                                // held-out session of the 640-candidate grid; thinned to keep the run short.
-                                for (align_samples, gyro_bias_from_rest) in
-                                    [(20, false), (0, false)]
-                                {
-                                    grid.push(Candidate {
-                                        quantile,
-                                        margin_decades,
-                                        window_s,
-                                        min_still_s,
-                                        min_gap_s,
-                                        zero_velocity_mps,
-                                        acc_noise,
-                                        align_samples,
-                                        gyro_bias_from_rest,
-                                    });
+            // The window must hold a stance at every pace: strides run to 1.5 s on these walks
+            // (2018-02-22), so 1 s windows (once in the grid) can miss one.
+            for &window_s in &[2.0, 3.0] {
+                for &motion_decades in &[2.0] {
+                    for &min_still_s in &[0.02, 0.04] {
+                        // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
+                        // either: a 1280-candidate run, thinned to keep the run short).
+                        for &min_gap_s in &[0.0, MIN_SWING_S] {
+                            for &zero_velocity_mps in &[0.01, 0.003] {
+                                for &acc_noise in &[0.01, 0.035] {
+                                    // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
+                                    // held-out session of the 640-candidate grid; thinned to keep the run short.
+                                    for (align_samples, gyro_bias_from_rest) in
+                                        [(20, false), (0, false)]
+                                    {
+                                        grid.push(Candidate {
+                                            quantile,
+                                            margin_decades,
+                                            window_s,
+                                            motion_decades,
+                                            min_still_s,
+                                            min_gap_s,
+                                            zero_velocity_mps,
+                                            acc_noise,
+                                            align_samples,
+                                            gyro_bias_from_rest,
+                                        });
+                                    }
                                 }
                             }
                         }
@@ -155,42 +178,56 @@ fn main() {
         })
         .collect();
     let t0 = std::time::Instant::now();
-    // results[c][t]
-    let results: Vec<Vec<Result1>> = grid
-        .iter()
-        .map(|c| {
-            let o = c.options();
-            let raw_opts = StanceOptions {
-                min_gap_s: 0.0,
-                ..o.stance()
-            };
-            all.iter()
-                .map(|t| {
-                    let rec = &t.data.recording;
-                    let tr = track(rec, None, &o, &mut Silent).expect("a track");
-                    let (acc, gyr) = (rec.acc().expect("acc"), rec.gyr().expect("gyr"));
-                    let (raw, _) = detect_stance_adaptive(acc, gyr, &rec.t_s, &raw_opts);
-                    Result1 {
-                        score: score(&tr.position_m, &t.data.vicon_m),
-                        onsets: tr.summary.stance_periods,
-                        footfalls: tr.footfalls,
-                        raw_runs: stance_onsets(&raw),
-                        gamma: tr.summary.threshold.as_ref().map_or(f64::NAN, |c| c.gamma),
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    // results[c][t], the candidates split over the machine's cores.
+    let run = |c: &Candidate| -> Vec<Result1> {
+        let o = c.options();
+        let raw_opts = StanceOptions {
+            min_gap_s: 0.0,
+            ..o.stance()
+        };
+        all.iter()
+            .enumerate()
+            .map(|(ti, t)| {
+                let rec = &t.data.recording;
+                let tr = track(rec, None, &o, &mut Silent).expect("a track");
+                let (acc, gyr) = (rec.acc().expect("acc"), rec.gyr().expect("gyr"));
+                let (raw, _) = detect_stance_adaptive(acc, gyr, &rec.t_s, &raw_opts);
+                let (wrec, walk) = &waited[ti];
+                let w = track(wrec, None, &o, &mut Silent).expect("a track");
+                Result1 {
+                    score: score(&tr.position_m, &t.data.vicon_m),
+                    waited: score(&w.position_m[walk.clone()], &t.data.vicon_m),
+                    waited_onsets: w.summary.stance_periods,
+                    onsets: tr.summary.stance_periods,
+                    footfalls: tr.footfalls,
+                    raw_runs: stance_onsets(&raw),
+                    gamma: tr.summary.threshold.as_ref().map_or(f64::NAN, |c| c.gamma),
+                }
+            })
+            .collect()
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = grid.len().div_ceil(cores).max(1);
+    let results: Vec<Vec<Result1>> = std::thread::scope(|s| {
+        let handles: Vec<_> = grid
+            .chunks(chunk)
+            .map(|cs| s.spawn(move || cs.iter().map(run).collect::<Vec<_>>()))
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().expect("a candidate's tracks"))
+            .collect()
+    });
     let elapsed = t0.elapsed().as_secs_f64();
     if let Ok(path) = std::env::var("CV_DUMP") {
         // Every candidate's figures on every trial, tab-separated, to study the choice offline.
         let mut out = String::from(
-            "candidate\ttrial\tarmse_m\tbest_m\tstances\tlabelled\traw_runs\tlabel_runs\tgamma\n",
+            "candidate\ttrial\tarmse_m\tbest_m\tstances\tlabelled\traw_runs\tlabel_runs\tgamma\twaited_armse_m\twaited_stances\n",
         );
         for (c, rs) in results.iter().enumerate() {
             for (t, r) in rs.iter().enumerate() {
                 out.push_str(&format!(
-                    "{}\t{}\t{:.6}\t{}\t{}\t{}\t{}\t{}\t{:.4e}\n",
+                    "{}\t{}\t{:.6}\t{}\t{}\t{}\t{}\t{}\t{:.4e}\t{:.6}\t{}\n",
                     grid[c].label(),
                     all[t].info.trial,
                     r.score.armse_m,
@@ -199,13 +236,16 @@ fn main() {
                     labelled[t],
                     r.raw_runs,
                     labelled_raw[t],
-                    r.gamma
+                    r.gamma,
+                    r.waited.armse_m,
+                    r.waited_onsets
                 ));
             }
         }
         std::fs::write(&path, out).expect("CV_DUMP: a writable path");
     }
     let ratio = |c: usize, t: usize| results[c][t].score.armse_m / all[t].info.best_error_m;
+    let waited_ratio = |c: usize, t: usize| results[c][t].waited.armse_m / all[t].info.best_error_m;
     // Both goals of the issue count: the mean log ratio to PyShoe's best, plus the mean |log| of the
     // detector's still runs over PyShoe's label runs on the training walks (the detector must find the
     // stances, not only score well where a wrong count happens to help: without it the choice left out
@@ -217,10 +257,12 @@ fn main() {
         let l = labelled_raw[t].max(1) as f64;
         (results[c][t].raw_runs.max(1) as f64 / l).ln().abs()
     };
+    // Each trial counts twice in the ratio term, as recorded and with a wait before and after (a user
+    // stands still before walking off and after stopping; the still windows then outnumber the walk's).
     let cost = |c: usize, keep: &dyn Fn(usize) -> bool| {
         let v: Vec<f64> = (0..all.len())
             .filter(|&t| keep(t))
-            .map(|t| ratio(c, t).ln())
+            .flat_map(|t| [ratio(c, t).ln(), waited_ratio(c, t).ln()])
             .collect();
         let w: Vec<f64> = (0..all.len())
             .filter(|&t| keep(t) && all[t].session != "2018-02-09")
@@ -239,11 +281,12 @@ fn main() {
     println!(
         "PyShoe Vicon trials: leave-one-session-out cross-validation over {} candidate settings ({} tracks in {elapsed:.1} s)",
         grid.len(),
-        grid.len() * all.len()
+        2 * grid.len() * all.len()
     );
-    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | still runs / label runs | Vicon stances | gamma |");
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | still runs / label runs | Vicon stances | gamma | after a {WAIT_S:.0} s wait: ratio, stances |");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut out_ratios = Vec::new();
+    let mut out_waited = Vec::new();
     // The walks whose footfalls are off the labels, with what the labels do not shape (`label_audit`).
     let mut audits = Vec::new();
     // Stance onsets within 10 % of the labels, on the walks (2018-02-09 is hand-carried, not a walk).
@@ -255,6 +298,7 @@ fn main() {
             let r = &results[c][t];
             let rt = ratio(c, t);
             out_ratios.push(rt);
+            out_waited.push(waited_ratio(c, t));
             if tr.session != "2018-02-09" {
                 walks += 1;
                 onsets_ok += usize::from(within(r.onsets, labelled[t]));
@@ -265,7 +309,7 @@ fn main() {
                 }
             }
             println!(
-                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {} / {} | {} | {:.2e} |",
+                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {} / {} | {} | {:.2e} | {:.2}, {} |",
                 tr.info.trial,
                 grid[c].label(),
                 r.score.armse_m,
@@ -277,7 +321,9 @@ fn main() {
                 r.raw_runs,
                 labelled_raw[t],
                 vicon[t],
-                r.gamma
+                r.gamma,
+                waited_ratio(c, t),
+                r.waited_onsets
             );
         }
     }
@@ -285,8 +331,11 @@ fn main() {
     let med = median(&mut out_ratios.clone());
     println!(
         "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 1.2, worst <= 3); \
+         after a {WAIT_S:.0} s wait before and after: median {:.2}, worst {:.2}; \
          stance onsets within 10 % of the labelled stances on {onsets_ok} of {walks} walking trials \
-         (of the raw label runs: {raw_ok}; of the Vicon stances: {vicon_ok})"
+         (of the raw label runs: {raw_ok}; of the Vicon stances: {vicon_ok})",
+        median(&mut out_waited.clone()),
+        out_waited.iter().cloned().fold(0.0, f64::max)
     );
     for (t, a) in &audits {
         let span = |v: &mut dyn Iterator<Item = f64>| {
@@ -327,6 +376,7 @@ fn main() {
         quantile: d.adaptive.quantile,
         margin_decades: d.adaptive.margin_decades,
         window_s: d.adaptive.window_s,
+        motion_decades: d.adaptive.motion_decades,
         min_still_s: d.min_still_s,
         min_gap_s: d.min_gap_s,
         zero_velocity_mps: d.noise.zero_velocity_mps,
@@ -357,10 +407,14 @@ fn main() {
             .filter(|&t| all[t].session != "2018-02-09")
             .filter(|&t| within(results[ci][t].onsets, labelled[t]))
             .count();
+        let wr: Vec<f64> = (0..all.len()).map(|t| waited_ratio(ci, t)).collect();
         println!(
-            "code defaults in sample: median ratio {:.2}, worst {w:.2}; median ARMSE {:.4} m PyShoe-aligned, {:.4} m least squares; \
+            "code defaults in sample: median ratio {:.2}, worst {w:.2}; after a {WAIT_S:.0} s wait median {:.2}, worst {:.2}; \
+             median ARMSE {:.4} m PyShoe-aligned, {:.4} m least squares; \
              stance onsets within 10 % of the labelled stances on {walks_ok} of {walks} walking trials",
             median(&mut r),
+            median(&mut wr.clone()),
+            wr.iter().cloned().fold(0.0, f64::max),
             median(&mut py.clone()),
             median(&mut ls.clone())
         );

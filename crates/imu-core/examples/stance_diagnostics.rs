@@ -5,7 +5,7 @@
 //! merged (one detected run over several labelled ones) and spurious (a detected run over no label).
 //! The labels' own short runs and short gaps (flicker) are counted too.
 //!
-//! `cargo run --release -p imu-core --example stance_diagnostics [-- TRIAL ...|xio|gap|audit]` (track defaults; `DUMP=dir`
+//! `cargo run --release -p imu-core --example stance_diagnostics [-- TRIAL ...|xio|gap|audit|motion]` (track defaults; `DUMP=dir`
 //! also writes `dir/TRIAL.csv`: t_s, the statistic, detected and labelled flags).
 
 #[path = "../benches/common/pyshoe_trials.rs"]
@@ -131,6 +131,62 @@ fn label_audit(opts: &imu_core::navigation::stance_detector::StanceOptions) -> R
     Ok(())
 }
 
+/// `motion`: how far below the recording's strongest motion (the 99th percentile of the 2 s window
+/// peaks of T) the windows peak, in decades: the windows wholly inside a labelled stance (a foot at
+/// rest) against the windows of the walk (those with a labelled and an unlabelled sample), which
+/// `AdaptiveThresholdOptions::motion_decades` (2) must tell apart.
+fn motion_windows(
+    opts: &imu_core::navigation::stance_detector::StanceOptions,
+) -> Result<(), String> {
+    use imu_core::navigation::adaptive_threshold::running_min;
+    let (mut rest_hi, mut walk_lo) = (f64::NEG_INFINITY, f64::INFINITY);
+    for t in trials::load_all()? {
+        if t.session == "2018-02-09" {
+            continue; // hand-carried: its labels are still nearly throughout
+        }
+        let rec = &t.data.recording;
+        let acc = rec.acc().map_err(|e| e.to_string())?;
+        let gyr = rec.gyr().map_err(|e| e.to_string())?;
+        let stat = test_statistic(acc, gyr, opts);
+        let half = 200; // 2 s at 200 Hz
+        let neg: Vec<f64> = stat.iter().map(|v| -v).collect();
+        let peaks: Vec<f64> = running_min(&neg, half).into_iter().map(|v| -v).collect();
+        let labelled: Vec<usize> = {
+            let mut c = vec![0usize; t.data.zv.len() + 1];
+            for (k, &z) in t.data.zv.iter().enumerate() {
+                c[k + 1] = c[k] + usize::from(z);
+            }
+            c
+        };
+        let n = stat.len();
+        let mut sorted = peaks.clone();
+        sorted.sort_by(f64::total_cmp);
+        let strongest = sorted[((n - 1) as f64 * 0.99).round() as usize];
+        let (mut rest, mut walk) = (Vec::new(), Vec::new());
+        for k in (half..n.saturating_sub(half)).step_by(20) {
+            let still = labelled[k + half + 1] - labelled[k - half];
+            let rel = (peaks[k] / strongest).log10();
+            if still == 2 * half + 1 {
+                rest.push(rel);
+            } else if still > 0 {
+                walk.push(rel);
+            }
+        }
+        walk.sort_by(f64::total_cmp);
+        let hi = rest.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let lo = walk.get(walk.len() / 20).copied().unwrap_or(f64::NAN);
+        rest_hi = rest_hi.max(hi);
+        walk_lo = walk_lo.min(lo);
+        println!(
+            "{}: {} windows at rest peak at most {hi:.2} decades from the strongest motion; the walk's (5th percentile) {lo:.2}",
+            t.info.trial,
+            rest.len()
+        );
+    }
+    println!("over the walks: at rest at most {rest_hi:.2}, the walk's at least {walk_lo:.2} (5th percentile)");
+    Ok(())
+}
+
 fn main() -> Result<(), String> {
     let only: Vec<String> = std::env::args().skip(1).collect();
     let opts = TrackOptions::default().stance();
@@ -142,6 +198,9 @@ fn main() -> Result<(), String> {
     }
     if only.iter().any(|a| a == "audit") {
         return label_audit(&opts);
+    }
+    if only.iter().any(|a| a == "motion") {
+        return motion_windows(&opts);
     }
     for t in trials::load_all()? {
         if !only.is_empty() && !only.contains(&t.info.trial) {

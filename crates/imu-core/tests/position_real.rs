@@ -10,6 +10,10 @@ use imu_core::navigation::track_metrics::{climb, end_to_start, straightness};
 use imu_core::Silent;
 use std::io::Read;
 
+#[path = "../benches/common/pyshoe_trials.rs"]
+#[allow(dead_code)]
+mod trials;
+
 fn fixture(p: &str) -> String {
     let path = format!("{}/../../tests/fixtures/{p}", env!("CARGO_MANIFEST_DIR"));
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
@@ -64,6 +68,49 @@ fn pyshoe_walks_within_pyshoes_best() {
             t.summary.stance_periods
         );
     }
+}
+
+/// The same walk with a 30 s wait before and after (the foot's own still samples played back and forth,
+/// `trials::with_wait`; 80 s of standing for 24 s of walking): the threshold and the footfalls are the
+/// walk's, and the walk's part of the track still scores within 1.5 x PyShoe's best (0.029 m). Counting
+/// every window for the stance floor instead (`motion_decades` 0) drops the threshold to the noise of the
+/// standing foot and loses the walk's stances.
+#[test]
+fn a_wait_before_and_after_a_walk_changes_nothing() {
+    let trial = pyshoe_gz("2017-12-15-18-00-13");
+    let o = TrackOptions::default();
+    let plain = track(&trial.recording, None, &o, &mut Silent).unwrap();
+    let (rec, walk) = trials::with_wait(&trial, 30.0);
+    let waited = track(&rec, None, &o, &mut Silent).unwrap();
+    let gamma =
+        |t: &imu_core::navigation::position::Track| t.summary.threshold.as_ref().unwrap().gamma;
+    assert!(
+        (gamma(&waited) / gamma(&plain) - 1.0).abs() < 0.01,
+        "threshold {} after the wait, {} without",
+        gamma(&waited),
+        gamma(&plain)
+    );
+    assert_eq!(waited.footfalls.len(), plain.footfalls.len());
+    let s = score(&waited.position_m[walk], &trial.vicon_m);
+    assert!(
+        s.armse_m <= 1.5 * 0.029,
+        "ARMSE {} m after the wait",
+        s.armse_m
+    );
+    let every = TrackOptions {
+        adaptive: imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions {
+            motion_decades: 0.0,
+            ..o.adaptive
+        },
+        ..o
+    };
+    let naive = track(&rec, None, &every, &mut Silent).unwrap();
+    assert!(
+        gamma(&naive) < 0.2 * gamma(&plain) && naive.footfalls.len() < plain.footfalls.len() / 2,
+        "every window: threshold {}, {} footfalls",
+        gamma(&naive),
+        naive.footfalls.len()
+    );
 }
 
 #[test]

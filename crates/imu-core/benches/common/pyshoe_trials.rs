@@ -186,3 +186,66 @@ pub fn label_audit(trial: &PyShoeTrial, feet: &[std::ops::Range<usize>]) -> Labe
             .collect(),
     }
 }
+
+/// The trial with a wait of `wait_s` before and after the walk: the samples of its first labelled still
+/// run before, of its last after (less 50 ms at each end, so the foot stands as it does where the walk
+/// starts and ends), played back and forth, at the trial's median sample interval. A labelled stance is
+/// not quite still (its mean rate is 0.03-3.6 deg/s on these trials, the foot settling), and played for
+/// 20 s that would be a turn the accelerometer never sees: the rate played is the run's own minus its
+/// mean, plus the mean rate of the trial's quietest second (the gyro bias as well as it can be had).
+/// Returns the recording and the range of the walk's own samples in it (the Vicon track is that
+/// range's; score the track's samples there).
+pub fn with_wait(
+    trial: &PyShoeTrial,
+    wait_s: f64,
+) -> (imu_core::Recording, std::ops::Range<usize>) {
+    let r = &trial.recording;
+    let n = r.len();
+    let (acc, gyr) = (r.acc().expect("acc"), r.gyr().expect("gyr"));
+    let mut dts: Vec<f64> = r.t_s.windows(2).map(|w| w[1] - w[0]).collect();
+    let dt = median_of(std::mem::take(&mut dts));
+    let runs = imu_core::navigation::stance_detector::still_runs(&trial.zv);
+    let played = |r: std::ops::Range<usize>| {
+        let trim = ((0.05 / dt) as usize).min(r.len() / 4);
+        let (s0, len) = (r.start + trim, (r.len() - 2 * trim).max(1));
+        move |k: usize| {
+            let p = k % (2 * len);
+            s0 + if p < len { p } else { 2 * len - 1 - p }
+        }
+    };
+    let before = played(runs.first().cloned().unwrap_or(0..1));
+    let after = played(runs.last().cloned().unwrap_or(n - 1..n));
+    let mean = |r: std::ops::Range<usize>| {
+        let len = r.len().max(1) as f64;
+        r.map(|k| gyr[k]).sum::<nalgebra::Vector3<f64>>() / len
+    };
+    let second = ((1.0 / dt).round() as usize).clamp(1, n);
+    let quietest = (0..=n - second)
+        .step_by((second / 4).max(1))
+        .min_by(|&a, &b| {
+            let rms = |s: usize| (s..s + second).map(|k| gyr[k].norm_squared()).sum::<f64>();
+            rms(a).total_cmp(&rms(b))
+        })
+        .unwrap_or(0);
+    let bias = mean(quietest..quietest + second);
+    let offset = |r: Option<&std::ops::Range<usize>>| {
+        r.map_or(nalgebra::Vector3::zeros(), |r| bias - mean(r.clone()))
+    };
+    let (off_before, off_after) = (offset(runs.first()), offset(runs.last()));
+    let m = (wait_s / dt).round() as usize;
+    let mut out = imu_core::Recording::with_columns(true, true, false, false);
+    let (mut a, mut g) = (Vec::new(), Vec::new());
+    let zero = nalgebra::Vector3::zeros();
+    let src = (0..m)
+        .map(|k| (before(k), off_before))
+        .chain((0..n).map(|k| (k, zero)))
+        .chain((0..m).map(|k| (after(k), off_after)));
+    for (i, (k, off)) in src.enumerate() {
+        out.t_s.push(i as f64 * dt);
+        a.push(acc[k]);
+        g.push(gyr[k] + off);
+    }
+    out.acc = Some(a);
+    out.gyr = Some(g);
+    (out, m..m + n)
+}

@@ -7,7 +7,9 @@
 //! mounted (SHOE compares the specific force with its own window mean direction). So gamma follows the
 //! recording's stance floor: in every window of `window_s` (about one stride) take the lowest T, take the
 //! `quantile` of those minima over the recording (the level the foot gets below in nearly every stride),
-//! and set gamma `margin_decades` above it in log10. Windows are in seconds of `t_s`, so timestamp jitter
+//! and set gamma `margin_decades` above it in log10. Only windows with a stride in them count
+//! (`motion_decades`): a wait before or after a walk would otherwise set the floor at the noise of a
+//! foot at rest and miss every stance of the walk. Windows are in seconds of `t_s`, so timestamp jitter
 //! and the sample rate do not move them. `quantile`, `margin_decades` and `window_s` were chosen by
 //! leave-one-session-out cross-validation over the 16 PyShoe Vicon trials (`benches/position_cv.rs`).
 
@@ -22,6 +24,13 @@ pub struct AdaptiveThresholdOptions {
     pub quantile: f64,
     /// gamma = floor x 10^margin_decades (log10 decades above the floor).
     pub margin_decades: f64,
+    /// A window has a stride in it when its highest T is within this many decades of the recording's
+    /// strongest motion (the 99th percentile of the window maxima); only those windows set the floor.
+    /// 0: every window. A swing lifts SHOE's T 3-5 decades above a still foot; on the 14 PyShoe walks the
+    /// windows wholly inside a labelled stance peak 2.8 or more decades below that percentile, the windows
+    /// of the walk (5th percentile) 1.7 or fewer (`examples/stance_diagnostics.rs -- motion`).
+    #[serde(default = "default_motion_decades")]
+    pub motion_decades: f64,
     /// Bounds on gamma (dimensionless), so that a recording without strides cannot run away.
     pub min_gamma: f64,
     pub max_gamma: f64,
@@ -34,10 +43,16 @@ impl Default for AdaptiveThresholdOptions {
             window_s: 2.0,
             quantile: 0.75,
             margin_decades: 0.75,
+            motion_decades: default_motion_decades(),
             min_gamma: 1e3,
             max_gamma: 1e7,
         }
     }
+}
+
+/// The default `motion_decades` (also for options serialised before it existed): 2.
+pub fn default_motion_decades() -> f64 {
+    2.0
 }
 
 /// Where the threshold in use came from.
@@ -138,9 +153,38 @@ pub fn choose(
     };
     let half = ((0.5 * opts.window_s / dt).round() as usize).max(1);
     let mins = running_min(&stat[..n], half);
-    let mut finite: Vec<f64> = mins.into_iter().filter(|v| v.is_finite()).collect();
-    if finite.is_empty() {
+    let all: Vec<f64> = mins.iter().cloned().filter(|v| v.is_finite()).collect();
+    if all.is_empty() {
         return None;
+    }
+    // The windows with a stride in them: their peak within `motion_decades` of the strongest motion.
+    let mut finite = all.clone();
+    let mut stride_note = String::new();
+    if opts.motion_decades > 0.0 {
+        let neg: Vec<f64> = stat[..n].iter().map(|v| -v).collect();
+        let peaks: Vec<f64> = running_min(&neg, half).into_iter().map(|v| -v).collect();
+        let mut p: Vec<f64> = peaks.iter().cloned().filter(|v| v.is_finite()).collect();
+        if !p.is_empty() {
+            let i = ((p.len() - 1) as f64 * 0.99).round() as usize;
+            let strongest = *p.select_nth_unstable_by(i, f64::total_cmp).1;
+            let level = strongest * 10f64.powf(-opts.motion_decades);
+            let moving: Vec<f64> = mins
+                .iter()
+                .zip(&peaks)
+                .filter(|(m, pk)| m.is_finite() && **pk >= level)
+                .map(|(m, _)| *m)
+                .collect();
+            if !moving.is_empty() {
+                if moving.len() < all.len() {
+                    stride_note = format!(
+                        " with a stride in them ({:.0}% of them: their highest value is within {:.1} decades of the recording's strongest motion; the rest are still throughout)",
+                        100.0 * moving.len() as f64 / all.len() as f64,
+                        opts.motion_decades
+                    );
+                }
+                finite = moving;
+            }
+        }
     }
     let q = opts.quantile.clamp(0.0, 1.0);
     let idx = ((finite.len() - 1) as f64 * q).round() as usize;
@@ -155,7 +199,7 @@ pub fn choose(
         String::new()
     };
     let reason = format!(
-        "threshold {gamma:.3e} chosen from this recording: in {:.0}% of its {:.1} s windows (a stride or two) \
+        "threshold {gamma:.3e} chosen from this recording: in {:.0}% of its {:.1} s windows (a stride or two){stride_note} \
          the detector statistic falls below {floor:.3e} at least once (the stance floor), and the threshold \
          sits {:.2} decade above that floor{bound}",
         100.0 * q,
@@ -188,24 +232,76 @@ mod tests {
         }
     }
 
-    /// A synthetic gait: a stance floor of 1e2 (walking) or 1e4 (running) once per 1.1 s stride, the
-    /// swing at 1e7; jittered timestamps. gamma follows the floor, one margin above it.
+    /// A synthetic gait at 200 Hz with jittered timestamps: a stance floor of `floor` once per 1.1 s
+    /// stride, the swing at 1e7, over 20 s; with `wait_s` of a still foot (T at 30) before and after.
+    fn gait(floor: f64, wait_s: f64) -> (Vec<f64>, Vec<f64>) {
+        let mut t = Vec::new();
+        let mut stat = Vec::new();
+        let n = ((20.0 + 2.0 * wait_s) / 0.005) as usize;
+        for k in 0..n {
+            let jitter = 0.002 * (((k * 7919) % 7) as f64 / 6.0 - 0.5);
+            let ts = k as f64 * 0.005 + jitter;
+            t.push(ts);
+            let walk = ts - wait_s;
+            let phase = (walk / 1.1).fract();
+            stat.push(if !(0.0..20.0).contains(&walk) {
+                30.0 * (1.0 + 0.5 * ((k * 31 % 11) as f64 / 10.0))
+            } else if phase < 0.3 {
+                floor * (1.0 + phase)
+            } else {
+                1e7
+            });
+        }
+        (t, stat)
+    }
+
+    /// A wait of 60 s before and after a 20 s walk (six still windows for every one of the walk) leaves
+    /// the floor where the walk puts it; counting every window, it falls to the still foot's noise.
+    #[test]
+    fn a_wait_does_not_move_the_floor() {
+        let opts = AdaptiveThresholdOptions {
+            min_gamma: 1.0,
+            ..Default::default()
+        };
+        for floor in [1e2, 1e4] {
+            let (t, stat) = gait(floor, 0.0);
+            let walk = choose(&stat, &t, &opts).unwrap();
+            let (tw, sw) = gait(floor, 60.0);
+            let waited = choose(&sw, &tw, &opts).unwrap();
+            assert!(
+                (waited.gamma / walk.gamma - 1.0).abs() < 0.05,
+                "{floor}: {} against {}; {}",
+                waited.gamma,
+                walk.gamma,
+                waited.reason
+            );
+            assert!(
+                waited.reason.contains("with a stride in them"),
+                "{}",
+                waited.reason
+            );
+            let all = choose(
+                &sw,
+                &tw,
+                &AdaptiveThresholdOptions {
+                    motion_decades: 0.0,
+                    ..opts
+                },
+            )
+            .unwrap();
+            assert!(
+                all.floor.unwrap() < 50.0,
+                "every window: floor {:?}",
+                all.floor
+            );
+        }
+    }
+
+    /// The synthetic gait alone: gamma follows the floor, one margin above it.
     #[test]
     fn threshold_follows_the_stance_floor() {
         for floor in [1e2, 1e4] {
-            let mut t = Vec::new();
-            let mut stat = Vec::new();
-            for k in 0..4000 {
-                let jitter = 0.002 * (((k * 7919) % 7) as f64 / 6.0 - 0.5);
-                let ts = k as f64 * 0.005 + jitter;
-                t.push(ts);
-                let phase = (ts / 1.1).fract();
-                stat.push(if phase < 0.3 {
-                    floor * (1.0 + phase)
-                } else {
-                    1e7
-                });
-            }
+            let (t, stat) = gait(floor, 0.0);
             let opts = AdaptiveThresholdOptions {
                 min_gamma: 1.0,
                 ..Default::default()

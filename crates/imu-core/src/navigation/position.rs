@@ -126,11 +126,12 @@ impl Default for TrackOptions {
             detector_sigma_w_rad_s: s.sigma_w_rad_s,
             min_still_s: s.min_still_s,
             min_gap_s: s.min_gap_s,
-            // 10 mm/s zero-velocity sigma and 0.035 m/s^2/sqrt(Hz) accelerometer noise (PyShoe's 0.01 m/s
-            // and 0.5 m/s^2 per sample at 200 Hz): the leave-one-session-out choice over the PyShoe trials
-            // (`benches/position_cv.rs`).
+            // 3 mm/s zero-velocity sigma and 0.035 m/s^2/sqrt(Hz) accelerometer noise (PyShoe's 0.5 m/s^2
+            // per sample at 200 Hz; its zero-velocity sigma is 10 mm/s, the other value in the grid): the
+            // leave-one-session-out choice over the PyShoe trials, each also run with a 20 s wait before
+            // and after (`benches/position_cv.rs`).
             noise: EskfNoise {
-                zero_velocity_mps: 0.01,
+                zero_velocity_mps: 0.003,
                 acc_mps2_per_sqrt_hz: 0.035,
                 ..EskfNoise::default()
             },
