@@ -4,10 +4,11 @@
 //! optimised best (`trials.json`, thresholds tuned on each trial's own truth: an upper anchor).
 //!
 //! `cargo bench -p imu-core --bench position_cv` (release; `CV_DUMP=file.tsv` also writes every candidate's
-//! figures on every trial). For each held-out session the parameters are
-//! chosen on the other four sessions (lowest mean log ratio to PyShoe's best plus mean |log| of the
-//! detector's still runs over PyShoe's label runs on the training walks), then the held-out trials are
-//! scored with them: those out-of-sample figures are the headline. The defaults in the code must be the
+//! figures on every trial). Every trial is run twice: as recorded, and with a 20 s wait before and
+//! after (`trials::with_wait`, scored on the walk's own samples). For each held-out session the
+//! parameters are chosen on the other four sessions (lowest mean log ratio to PyShoe's best over both
+//! runs, plus mean |log| of the detector's still runs over PyShoe's label runs on the training walks),
+//! then the held-out trials are scored with them: those out-of-sample figures are the headline. The defaults in the code must be the
 //! choice on all 16 (the table says whether they are). Stances are counted as `TrackSummary::stance_periods`
 //! (still runs joined across moving gaps under `MIN_SWING_S`), the labels' and the Vicon foot speed's the
 //! same way; the raw runs are shown beside. Also: x-io's closed loops with the code defaults.
