@@ -159,7 +159,7 @@ pub fn choose(
     }
     // The windows with a stride in them: their peak within `motion_decades` of the strongest motion.
     let mut finite = all.clone();
-    let mut stride_note = String::new();
+    let mut windows = format!("its {:.1} s windows (a stride or two)", opts.window_s);
     if opts.motion_decades > 0.0 {
         let neg: Vec<f64> = stat[..n].iter().map(|v| -v).collect();
         let peaks: Vec<f64> = running_min(&neg, half).into_iter().map(|v| -v).collect();
@@ -176,8 +176,9 @@ pub fn choose(
                 .collect();
             if !moving.is_empty() {
                 if moving.len() < all.len() {
-                    stride_note = format!(
-                        " with a stride in them ({:.0}% of them: their highest value is within {:.1} decades of the recording's strongest motion; the rest are still throughout)",
+                    windows = format!(
+                        "the {:.1} s windows that hold a stride ({:.0}% of its windows; the rest are still throughout, their peak more than {:.1} decades below the recording's strongest motion)",
+                        opts.window_s,
                         100.0 * moving.len() as f64 / all.len() as f64,
                         opts.motion_decades
                     );
@@ -199,11 +200,10 @@ pub fn choose(
         String::new()
     };
     let reason = format!(
-        "threshold {gamma:.3e} chosen from this recording: in {:.0}% of its {:.1} s windows (a stride or two){stride_note} \
-         the detector statistic falls below {floor:.3e} at least once (the stance floor), and the threshold \
-         sits {:.2} decade above that floor{bound}",
+        "threshold {gamma:.3e} chosen from this recording: in {:.0}% of {windows}, the detector statistic \
+         falls below {floor:.3e} at least once (the stance floor), and the threshold sits {:.2} decade above \
+         that floor{bound}",
         100.0 * q,
-        opts.window_s,
         opts.margin_decades
     );
     Some(ThresholdChoice {
@@ -276,7 +276,7 @@ mod tests {
                 waited.reason
             );
             assert!(
-                waited.reason.contains("with a stride in them"),
+                waited.reason.contains("that hold a stride"),
                 "{}",
                 waited.reason
             );
