@@ -113,6 +113,92 @@ fn a_wait_before_and_after_a_walk_changes_nothing() {
     );
 }
 
+/// Independent of the mounting and of the sample rate: the same walk with its body frame turned by an
+/// arbitrary rotation (the sensor strapped on sideways and tilted), and the walk at 100 Hz (each two
+/// samples averaged, as a sensor's own low-pass filter would before a slower output; picking every second
+/// sample instead aliases the heel strike and scores 1.3 x worse), scores within 15 % of the walk as
+/// recorded (PyShoe's alignment takes out the heading the turn gives the track) and finds the same
+/// footfalls; so does the walk with one sample in seven lost (the rest keep their times: steps of 10 ms
+/// among the recorded 4.1-5.8 ms ones, as a dropped USB frame leaves them; `t_s` is used throughout).
+#[test]
+fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
+    let trial = pyshoe_gz("2017-12-15-18-00-13");
+    let o = TrackOptions::default();
+    let plain = track(&trial.recording, None, &o, &mut Silent).unwrap();
+    let base = score(&plain.position_m, &trial.vicon_m).armse_m;
+
+    let turn = nalgebra::Rotation3::from_euler_angles(0.7, -2.1, 1.2);
+    let turn_all = |v: &Option<Vec<nalgebra::Vector3<f64>>>| {
+        v.as_ref().map(|v| v.iter().map(|x| turn * x).collect())
+    };
+    let mut turned = trial.recording.clone();
+    turned.acc = turn_all(&trial.recording.acc);
+    turned.gyr = turn_all(&trial.recording.gyr);
+    let t = track(&turned, None, &o, &mut Silent).unwrap();
+    let s = score(&t.position_m, &trial.vicon_m).armse_m;
+    println!(
+        "turned: ARMSE {s:.4} m (as recorded {base:.4} m), {} footfalls ({})",
+        t.footfalls.len(),
+        plain.footfalls.len()
+    );
+    assert!(
+        (s - base).abs() <= 0.15 * base,
+        "turned: ARMSE {s} m, {base} m as recorded"
+    );
+    assert_eq!(t.footfalls.len(), plain.footfalls.len());
+
+    let r = &trial.recording;
+    let pairs = r.len() / 2;
+    let mean_of_pairs = |v: &[nalgebra::Vector3<f64>]| {
+        (0..pairs)
+            .map(|i| (v[2 * i] + v[2 * i + 1]) / 2.0)
+            .collect()
+    };
+    let half = imu_core::Recording {
+        t_s: (0..pairs)
+            .map(|i| (r.t_s[2 * i] + r.t_s[2 * i + 1]) / 2.0)
+            .collect(),
+        acc: r.acc.as_deref().map(mean_of_pairs),
+        gyr: r.gyr.as_deref().map(mean_of_pairs),
+        mag: None,
+        temp_c: None,
+    };
+    let vicon: Vec<_> = mean_of_pairs(&trial.vicon_m);
+    let h = track(&half, None, &o, &mut Silent).unwrap();
+    let s = score(&h.position_m, &vicon).armse_m;
+    println!(
+        "100 Hz: ARMSE {s:.4} m (200 Hz {base:.4} m), {} footfalls ({})",
+        h.footfalls.len(),
+        plain.footfalls.len()
+    );
+    assert!(
+        (s - base).abs() <= 0.15 * base,
+        "100 Hz: ARMSE {s} m, {base} m at 200 Hz"
+    );
+    assert_eq!(h.footfalls.len(), plain.footfalls.len());
+
+    let kept: Vec<usize> = (0..r.len()).filter(|k| k % 7 != 3).collect();
+    let pick = |v: &[nalgebra::Vector3<f64>]| kept.iter().map(|&k| v[k]).collect();
+    let lossy = imu_core::Recording {
+        t_s: kept.iter().map(|&k| r.t_s[k]).collect(),
+        acc: r.acc.as_deref().map(pick),
+        gyr: r.gyr.as_deref().map(pick),
+        mag: None,
+        temp_c: None,
+    };
+    let l = track(&lossy, None, &o, &mut Silent).unwrap();
+    let s = score(&l.position_m, &pick(&trial.vicon_m)).armse_m;
+    println!(
+        "one sample in seven lost: ARMSE {s:.4} m, {} footfalls",
+        l.footfalls.len()
+    );
+    assert!(
+        (s - base).abs() <= 0.15 * base,
+        "samples lost: ARMSE {s} m, {base} m with all"
+    );
+    assert_eq!(l.footfalls.len(), plain.footfalls.len());
+}
+
 #[test]
 fn pyshoe_vicon_armse_at_most_pyshoes_best() {
     let trial = pyshoe::read(&fixture("pyshoe-vicon/2017-11-22-11-48-35.csv")).unwrap();
