@@ -199,6 +199,36 @@ fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
     assert_eq!(l.footfalls.len(), plain.footfalls.len());
 }
 
+/// On a flat floor the level-floor constraint keeps every trial flat, however fast the foot swings:
+/// on 2017-12-15-18-01-18 (strides of 1.3-1.5 m, the foot at up to 4 m/s) the height the filter
+/// predicts at a stance's first sample is 4-9 cm below the floor before that sample's zero-velocity
+/// update and 0-2 cm after it; judged before the update, 8 of its 25 stances started new levels and the
+/// track ended 0.25 m below its start (Vicon: 2 mm).
+#[test]
+fn a_fast_walk_on_a_flat_floor_stays_flat() {
+    for name in [
+        "2017-12-15-18-01-18",
+        "2017-11-27-11-12-18",
+        "2018-02-22-10-08-52",
+    ] {
+        let trial = pyshoe_gz(name);
+        let t = track(
+            &trial.recording,
+            None,
+            &TrackOptions::default(),
+            &mut Silent,
+        )
+        .unwrap();
+        let truth = trial.vicon_m.last().unwrap().z - trial.vicon_m[0].z;
+        let end = t.position_m.last().unwrap().z - t.position_m[0].z;
+        println!("{name}: end height {end:.3} m (Vicon {truth:.3} m)");
+        assert!(
+            end.abs() < 0.05,
+            "{name}: ends {end} m from the start's height"
+        );
+    }
+}
+
 #[test]
 fn pyshoe_vicon_armse_at_most_pyshoes_best() {
     let trial = pyshoe::read(&fixture("pyshoe-vicon/2017-11-22-11-48-35.csv")).unwrap();

@@ -5,7 +5,8 @@
 //! on the x-io NGIMU walks the foot gains about 1.5 cm of false height per stride whatever the filter
 //! tuning, because a tilt error of a fraction of a degree about the lateral axis turns the stride length
 //! into height. Indoors most strides begin and end on the same floor, so when a stance starts within
-//! `max_step_m` of the height of the previous stance, the foot is taken to be back on that floor and its
+//! `max_step_m` of the height of the previous stance (its height after its first zero-velocity update:
+//! `ZuptEskf::run` steps this after that update), the foot is taken to be back on that floor and its
 //! height is reset to it while it stays still (`ZuptEskf::reset_height`, z only). A larger change (a
 //! stair: 0.13 m or more per step) starts a new level, so stairs keep their climb.
 //!

@@ -590,17 +590,22 @@ pub fn run(
         let dt = t_s[k] - t_s[k - 1];
         f.predict(&acc_mps2[k], &gyr_rad_s[k], dt);
         let still = stance.get(k).copied().unwrap_or(false);
+        if still {
+            f.update_still(&gyr_rad_s[k]);
+        }
         if let Some(fl) = floor.as_mut() {
+            // Judged on the height after this sample's zero-velocity update: the prediction at a
+            // stance's first sample still carries the swing's velocity error (4-9 cm of height after a
+            // 4 m/s stride), which that update removes.
             if let Some(z) = fl.step(still, f.nav.p_m.z) {
                 f.reset_height(z, fl.opts.sigma_m);
                 out.height_updates += 1;
             }
-        }
-        if still {
-            f.update_still(&gyr_rad_s[k]);
-            if let Some(fl) = floor.as_mut() {
+            if still {
                 fl.settled(f.nav.p_m.z);
             }
+        }
+        if still {
             if let Some(mag) = mag_ut {
                 if f.update_heading(&mag[k]) {
                     out.heading_updates += 1;
