@@ -19,6 +19,11 @@ fn fixture(p: &str) -> String {
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// The track with the defaults (one set for every recording), no calibration.
+fn default_track(rec: &imu_core::Recording) -> imu_core::navigation::position::Track {
+    track(rec, None, &TrackOptions::default(), &mut Silent).unwrap()
+}
+
 /// A gzip-compressed PyShoe trial of tests/fixtures/pyshoe-vicon.
 fn pyshoe_gz(name: &str) -> pyshoe::PyShoeTrial {
     let path = format!(
@@ -44,13 +49,7 @@ fn pyshoe_walks_within_pyshoes_best() {
         ("2017-12-15-18-00-13", 0.029),
     ] {
         let trial = pyshoe_gz(name);
-        let t = track(
-            &trial.recording,
-            None,
-            &TrackOptions::default(),
-            &mut Silent,
-        )
-        .unwrap();
+        let t = default_track(&trial.recording);
         let s = score(&t.position_m, &trial.vicon_m);
         let labelled = stance_periods(&trial.zv, &trial.recording.t_s, MIN_SWING_S).len();
         assert_eq!(stance_onsets(&trial.zv), 17, "{name}: label runs");
@@ -122,81 +121,65 @@ fn a_wait_before_and_after_a_walk_changes_nothing() {
 /// among the recorded 4.1-5.8 ms ones, as a dropped USB frame leaves them; `t_s` is used throughout).
 #[test]
 fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
+    use nalgebra::Vector3;
     let trial = pyshoe_gz("2017-12-15-18-00-13");
+    let r = &trial.recording;
     let o = TrackOptions::default();
-    let plain = track(&trial.recording, None, &o, &mut Silent).unwrap();
+    let plain = track(r, None, &o, &mut Silent).unwrap();
     let base = score(&plain.position_m, &trial.vicon_m).armse_m;
+    let alike = |what: &str, rec: &imu_core::Recording, vicon: &[Vector3<f64>]| {
+        let t = track(rec, None, &o, &mut Silent).unwrap();
+        let s = score(&t.position_m, vicon).armse_m;
+        println!(
+            "{what}: ARMSE {s:.4} m (as recorded {base:.4} m), {} footfalls ({})",
+            t.footfalls.len(),
+            plain.footfalls.len()
+        );
+        assert!(
+            (s - base).abs() <= 0.15 * base,
+            "{what}: ARMSE {s} m, {base} m as recorded"
+        );
+        assert_eq!(
+            t.footfalls.len(),
+            plain.footfalls.len(),
+            "{what}: footfalls"
+        );
+    };
+    // The walk with new times and its acc and gyr columns rebuilt by `each`.
+    let with =
+        |t_s: Vec<f64>, each: &dyn Fn(&[Vector3<f64>]) -> Vec<Vector3<f64>>| imu_core::Recording {
+            t_s,
+            acc: r.acc.as_deref().map(each),
+            gyr: r.gyr.as_deref().map(each),
+            mag: None,
+            temp_c: None,
+        };
 
     let turn = nalgebra::Rotation3::from_euler_angles(0.7, -2.1, 1.2);
-    let turn_all = |v: &Option<Vec<nalgebra::Vector3<f64>>>| {
-        v.as_ref().map(|v| v.iter().map(|x| turn * x).collect())
-    };
-    let mut turned = trial.recording.clone();
-    turned.acc = turn_all(&trial.recording.acc);
-    turned.gyr = turn_all(&trial.recording.gyr);
-    let t = track(&turned, None, &o, &mut Silent).unwrap();
-    let s = score(&t.position_m, &trial.vicon_m).armse_m;
-    println!(
-        "turned: ARMSE {s:.4} m (as recorded {base:.4} m), {} footfalls ({})",
-        t.footfalls.len(),
-        plain.footfalls.len()
-    );
-    assert!(
-        (s - base).abs() <= 0.15 * base,
-        "turned: ARMSE {s} m, {base} m as recorded"
-    );
-    assert_eq!(t.footfalls.len(), plain.footfalls.len());
+    let turned = with(r.t_s.clone(), &|v| v.iter().map(|x| turn * x).collect());
+    alike("turned", &turned, &trial.vicon_m);
 
-    let r = &trial.recording;
     let pairs = r.len() / 2;
-    let mean_of_pairs = |v: &[nalgebra::Vector3<f64>]| {
+    let mean_of_pairs = |v: &[Vector3<f64>]| {
         (0..pairs)
             .map(|i| (v[2 * i] + v[2 * i + 1]) / 2.0)
             .collect()
     };
-    let half = imu_core::Recording {
-        t_s: (0..pairs)
-            .map(|i| (r.t_s[2 * i] + r.t_s[2 * i + 1]) / 2.0)
-            .collect(),
-        acc: r.acc.as_deref().map(mean_of_pairs),
-        gyr: r.gyr.as_deref().map(mean_of_pairs),
-        mag: None,
-        temp_c: None,
-    };
-    let vicon: Vec<_> = mean_of_pairs(&trial.vicon_m);
-    let h = track(&half, None, &o, &mut Silent).unwrap();
-    let s = score(&h.position_m, &vicon).armse_m;
-    println!(
-        "100 Hz: ARMSE {s:.4} m (200 Hz {base:.4} m), {} footfalls ({})",
-        h.footfalls.len(),
-        plain.footfalls.len()
+    let t_half = (0..pairs).map(|i| (r.t_s[2 * i] + r.t_s[2 * i + 1]) / 2.0);
+    alike(
+        "100 Hz",
+        &with(t_half.collect(), &mean_of_pairs),
+        &mean_of_pairs(&trial.vicon_m),
     );
-    assert!(
-        (s - base).abs() <= 0.15 * base,
-        "100 Hz: ARMSE {s} m, {base} m at 200 Hz"
-    );
-    assert_eq!(h.footfalls.len(), plain.footfalls.len());
 
     let kept: Vec<usize> = (0..r.len()).filter(|k| k % 7 != 3).collect();
-    let pick = |v: &[nalgebra::Vector3<f64>]| kept.iter().map(|&k| v[k]).collect();
-    let lossy = imu_core::Recording {
-        t_s: kept.iter().map(|&k| r.t_s[k]).collect(),
-        acc: r.acc.as_deref().map(pick),
-        gyr: r.gyr.as_deref().map(pick),
-        mag: None,
-        temp_c: None,
-    };
-    let l = track(&lossy, None, &o, &mut Silent).unwrap();
-    let s = score(&l.position_m, &pick(&trial.vicon_m)).armse_m;
-    println!(
-        "one sample in seven lost: ARMSE {s:.4} m, {} footfalls",
-        l.footfalls.len()
+    let pick = |v: &[Vector3<f64>]| kept.iter().map(|&k| v[k]).collect::<Vec<_>>();
+    let t_kept = kept.iter().map(|&k| r.t_s[k]).collect();
+    alike(
+        "one sample in seven lost",
+        &with(t_kept, &pick),
+        &pick(&trial.vicon_m),
     );
-    assert!(
-        (s - base).abs() <= 0.15 * base,
-        "samples lost: ARMSE {s} m, {base} m with all"
-    );
-    assert_eq!(l.footfalls.len(), plain.footfalls.len());
 }
 
 /// On a flat floor the level-floor constraint keeps every trial flat, however fast the foot swings:
@@ -212,13 +195,7 @@ fn a_fast_walk_on_a_flat_floor_stays_flat() {
         "2018-02-22-10-08-52",
     ] {
         let trial = pyshoe_gz(name);
-        let t = track(
-            &trial.recording,
-            None,
-            &TrackOptions::default(),
-            &mut Silent,
-        )
-        .unwrap();
+        let t = default_track(&trial.recording);
         let truth = trial.vicon_m.last().unwrap().z - trial.vicon_m[0].z;
         let end = t.position_m.last().unwrap().z - t.position_m[0].z;
         println!("{name}: end height {end:.3} m (Vicon {truth:.3} m)");
@@ -233,13 +210,7 @@ fn a_fast_walk_on_a_flat_floor_stays_flat() {
 fn pyshoe_vicon_armse_at_most_pyshoes_best() {
     let trial = pyshoe::read(&fixture("pyshoe-vicon/2017-11-22-11-48-35.csv")).unwrap();
     // The defaults (no tuning on this trial: PyShoe's 0.029 m is with a threshold optimised per trial).
-    let zupt = track(
-        &trial.recording,
-        None,
-        &TrackOptions::default(),
-        &mut Silent,
-    )
-    .unwrap();
+    let zupt = default_track(&trial.recording);
     let s = score(&zupt.position_m, &trial.vicon_m);
     let (a2, ap) = (s.armse_least_squares_m, s.armse_m);
     // Agreement of our SHOE detector with PyShoe's optimal SHOE labels.
@@ -368,13 +339,7 @@ fn xio_ngimu_loops_close() {
 
 #[test]
 fn xio_stairs_climb_and_straight_line() {
-    let t = track(
-        &cal_inertial("stairsAndCorridor_CalInertialAndMag.csv"),
-        None,
-        &TrackOptions::default(),
-        &mut Silent,
-    )
-    .unwrap();
+    let t = default_track(&cal_inertial("stairsAndCorridor_CalInertialAndMag.csv"));
     let c = climb(&t.position_m);
     println!(
         "stairs and corridor: climb {c:.2} m, {:.1} m walked",
@@ -382,13 +347,7 @@ fn xio_stairs_climb_and_straight_line() {
     );
     assert!((c - 3.0).abs() < 0.3, "climb {c} m");
 
-    let t = track(
-        &cal_inertial("spiralStairs_CalInertialAndMag.csv"),
-        None,
-        &TrackOptions::default(),
-        &mut Silent,
-    )
-    .unwrap();
+    let t = default_track(&cal_inertial("spiralStairs_CalInertialAndMag.csv"));
     let c = climb(&t.position_m);
     println!("spiral stairs: climb {c:.2} m");
     assert!((5.0..6.5).contains(&c), "climb {c} m");
