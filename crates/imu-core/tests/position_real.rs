@@ -146,14 +146,14 @@ fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
         );
     };
     // The walk with new times and its acc and gyr columns rebuilt by `each`.
-    let with =
-        |t_s: Vec<f64>, each: &dyn Fn(&[Vector3<f64>]) -> Vec<Vector3<f64>>| imu_core::Recording {
-            t_s,
-            acc: r.acc.as_deref().map(each),
-            gyr: r.gyr.as_deref().map(each),
-            mag: None,
-            temp_c: None,
-        };
+    type Rebuild<'a> = dyn Fn(&[Vector3<f64>]) -> Vec<Vector3<f64>> + 'a;
+    let with = |t_s: Vec<f64>, each: &Rebuild| imu_core::Recording {
+        t_s,
+        acc: r.acc.as_deref().map(each),
+        gyr: r.gyr.as_deref().map(each),
+        mag: None,
+        temp_c: None,
+    };
 
     let turn = nalgebra::Rotation3::from_euler_angles(0.7, -2.1, 1.2);
     let turned = with(r.t_s.clone(), &|v| v.iter().map(|x| turn * x).collect());
