@@ -260,7 +260,7 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height updates (one per still sample on a known floor); drift budget: {}",
+            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height updates (one per still sample on a known floor); drift budget{}: {}",
             self.method.as_str(),
             if self.smoothed { "smoothed forward-backward" } else { "forward only" },
             self.distance_m,
@@ -273,6 +273,10 @@ impl std::fmt::Display for TrackSummary {
             MIN_SWING_S,
             self.heading_updates,
             self.height_resets,
+            match self.method {
+                TrackMethod::Zupt => " of free integration (what each stride's zero-velocity updates bound)",
+                TrackMethod::Thesis => " of free integration",
+            },
             self.drift_budget
         )
     }
