@@ -138,7 +138,7 @@ fn label_audit(opts: &imu_core::navigation::stance_detector::StanceOptions) -> R
 fn motion_windows(
     opts: &imu_core::navigation::stance_detector::StanceOptions,
 ) -> Result<(), String> {
-    use imu_core::navigation::adaptive_threshold::running_min;
+    use imu_core::navigation::adaptive_threshold::{running_max, strongest_motion};
     let (mut rest_hi, mut walk_lo) = (f64::NEG_INFINITY, f64::INFINITY);
     for t in trials::load_all()? {
         if t.session == "2018-02-09" {
@@ -149,8 +149,7 @@ fn motion_windows(
         let gyr = rec.gyr().map_err(|e| e.to_string())?;
         let stat = test_statistic(acc, gyr, opts);
         let half = 200; // 2 s at 200 Hz
-        let neg: Vec<f64> = stat.iter().map(|v| -v).collect();
-        let peaks: Vec<f64> = running_min(&neg, half).into_iter().map(|v| -v).collect();
+        let peaks = running_max(&stat, half);
         let labelled: Vec<usize> = {
             let mut c = vec![0usize; t.data.zv.len() + 1];
             for (k, &z) in t.data.zv.iter().enumerate() {
@@ -159,9 +158,7 @@ fn motion_windows(
             c
         };
         let n = stat.len();
-        let mut sorted = peaks.clone();
-        sorted.sort_by(f64::total_cmp);
-        let strongest = sorted[((n - 1) as f64 * 0.99).round() as usize];
+        let strongest = strongest_motion(&peaks).ok_or("a statistic with no finite value")?;
         let (mut rest, mut walk) = (Vec::new(), Vec::new());
         for k in (half..n.saturating_sub(half)).step_by(20) {
             let still = labelled[k + half + 1] - labelled[k - half];

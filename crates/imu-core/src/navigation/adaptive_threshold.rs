@@ -128,6 +128,36 @@ pub fn running_min(x: &[f64], half: usize) -> Vec<f64> {
     out
 }
 
+/// Running maximum of `x` over a centred window of `half` samples either side (`running_min` of -x).
+pub fn running_max(x: &[f64], half: usize) -> Vec<f64> {
+    let neg: Vec<f64> = x.iter().map(|v| -v).collect();
+    running_min(&neg, half).into_iter().map(|v| -v).collect()
+}
+
+/// The recording's strongest motion: the 99th percentile of the finite window peaks of T
+/// (`running_max`); `None` when none is finite.
+pub fn strongest_motion(peaks: &[f64]) -> Option<f64> {
+    let mut p: Vec<f64> = peaks.iter().cloned().filter(|v| v.is_finite()).collect();
+    if p.is_empty() {
+        return None;
+    }
+    let i = ((p.len() - 1) as f64 * 0.99).round() as usize;
+    Some(*p.select_nth_unstable_by(i, f64::total_cmp).1)
+}
+
+/// The finite window minima (`mins`) of the windows that hold a stride: their peak (`peaks`) within
+/// `motion_decades` of the strongest motion. `None` when there is no such window.
+fn stride_window_minima(mins: &[f64], peaks: &[f64], motion_decades: f64) -> Option<Vec<f64>> {
+    let level = strongest_motion(peaks)? * 10f64.powf(-motion_decades);
+    let moving: Vec<f64> = mins
+        .iter()
+        .zip(peaks)
+        .filter(|(m, pk)| m.is_finite() && **pk >= level)
+        .map(|(m, _)| *m)
+        .collect();
+    (!moving.is_empty()).then_some(moving)
+}
+
 /// Chooses gamma from the detector statistic `stat` (T_k at every sample) of a recording sampled at
 /// `t_s` (s). Returns `None` when the statistic has no finite value.
 pub fn choose(
@@ -157,36 +187,26 @@ pub fn choose(
     if all.is_empty() {
         return None;
     }
-    // The windows with a stride in them: their peak within `motion_decades` of the strongest motion.
-    let mut finite = all.clone();
-    let mut windows = format!("its {:.1} s windows (a stride or two)", opts.window_s);
-    if opts.motion_decades > 0.0 {
-        let neg: Vec<f64> = stat[..n].iter().map(|v| -v).collect();
-        let peaks: Vec<f64> = running_min(&neg, half).into_iter().map(|v| -v).collect();
-        let mut p: Vec<f64> = peaks.iter().cloned().filter(|v| v.is_finite()).collect();
-        if !p.is_empty() {
-            let i = ((p.len() - 1) as f64 * 0.99).round() as usize;
-            let strongest = *p.select_nth_unstable_by(i, f64::total_cmp).1;
-            let level = strongest * 10f64.powf(-opts.motion_decades);
-            let moving: Vec<f64> = mins
-                .iter()
-                .zip(&peaks)
-                .filter(|(m, pk)| m.is_finite() && **pk >= level)
-                .map(|(m, _)| *m)
-                .collect();
-            if !moving.is_empty() {
-                if moving.len() < all.len() {
-                    windows = format!(
-                        "the {:.1} s windows that hold a stride ({:.0}% of its windows; the rest are still throughout, their peak more than {:.1} decades below the recording's strongest motion)",
-                        opts.window_s,
-                        100.0 * moving.len() as f64 / all.len() as f64,
-                        opts.motion_decades
-                    );
-                }
-                finite = moving;
-            }
+    let moving = if opts.motion_decades > 0.0 {
+        stride_window_minima(&mins, &running_max(&stat[..n], half), opts.motion_decades)
+    } else {
+        None
+    };
+    let (mut finite, windows) = match moving {
+        Some(m) if m.len() < all.len() => {
+            let w = format!(
+                "the {:.1} s windows that hold a stride ({:.0}% of its windows; the rest are still throughout, their peak more than {:.1} decades below the recording's strongest motion)",
+                opts.window_s,
+                100.0 * m.len() as f64 / all.len() as f64,
+                opts.motion_decades
+            );
+            (m, w)
         }
-    }
+        _ => (
+            all,
+            format!("its {:.1} s windows (a stride or two)", opts.window_s),
+        ),
+    };
     let q = opts.quantile.clamp(0.0, 1.0);
     let idx = ((finite.len() - 1) as f64 * q).round() as usize;
     let floor = *finite.select_nth_unstable_by(idx, f64::total_cmp).1;
