@@ -120,39 +120,35 @@ fn main() {
         .map(|t| trials::with_wait(&t.data, WAIT_S))
         .collect();
     let mut grid = Vec::new();
-    // The quantile 0.9 was chosen by no held-out session of the 640-candidate grids (always 0.75):
-    // thinned to keep the run short now that every track runs twice.
-    for &quantile in &[0.75] {
-        for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
-            // The window must hold a stance at every pace: strides run to 1.5 s on these walks
-            // (2018-02-22), so 1 s windows (once in the grid) can miss one.
-            for &window_s in &[2.0, 3.0] {
-                for &motion_decades in &[2.0] {
-                    for &min_still_s in &[0.02, 0.04] {
-                        // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
-                        // either: a 1280-candidate run, thinned to keep the run short).
-                        for &min_gap_s in &[0.0, MIN_SWING_S] {
-                            for &zero_velocity_mps in &[0.01, 0.003] {
-                                for &acc_noise in &[0.01, 0.035] {
-                                    // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
-                                    // held-out session of the 640-candidate grid; thinned to keep the run short.
-                                    for (align_samples, gyro_bias_from_rest) in
-                                        [(20, false), (0, false)]
-                                    {
-                                        grid.push(Candidate {
-                                            quantile,
-                                            margin_decades,
-                                            window_s,
-                                            motion_decades,
-                                            min_still_s,
-                                            min_gap_s,
-                                            zero_velocity_mps,
-                                            acc_noise,
-                                            align_samples,
-                                            gyro_bias_from_rest,
-                                        });
-                                    }
-                                }
+    // Fixed, not searched: the quantile 0.9 was chosen by no held-out session of the 640-candidate grids
+    // (always 0.75), thinned to keep the run short now that every track runs twice; `motion_decades` is
+    // set from the measured separation of rest and walk windows (`examples/stance_diagnostics -- motion`).
+    let (quantile, motion_decades) = (0.75, 2.0);
+    for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
+        // The window must hold a stance at every pace: strides run to 1.5 s on these walks
+        // (2018-02-22), so 1 s windows (once in the grid) can miss one.
+        for &window_s in &[2.0, 3.0] {
+            for &min_still_s in &[0.02, 0.04] {
+                // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
+                // either: a 1280-candidate run, thinned to keep the run short).
+                for &min_gap_s in &[0.0, MIN_SWING_S] {
+                    for &zero_velocity_mps in &[0.01, 0.003] {
+                        for &acc_noise in &[0.01, 0.035] {
+                            // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
+                            // held-out session of the 640-candidate grid; thinned to keep the run short.
+                            for (align_samples, gyro_bias_from_rest) in [(20, false), (0, false)] {
+                                grid.push(Candidate {
+                                    quantile,
+                                    margin_decades,
+                                    window_s,
+                                    motion_decades,
+                                    min_still_s,
+                                    min_gap_s,
+                                    zero_velocity_mps,
+                                    acc_noise,
+                                    align_samples,
+                                    gyro_bias_from_rest,
+                                });
                             }
                         }
                     }

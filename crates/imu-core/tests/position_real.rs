@@ -8,7 +8,6 @@ use imu_core::navigation::pyshoe_score::score;
 use imu_core::navigation::stance_detector::{stance_onsets, stance_periods, MIN_SWING_S};
 use imu_core::navigation::track_metrics::{climb, end_to_start, straightness};
 use imu_core::Silent;
-use std::io::Read;
 
 #[path = "../benches/common/pyshoe_trials.rs"]
 #[allow(dead_code)]
@@ -24,17 +23,9 @@ fn default_track(rec: &imu_core::Recording) -> imu_core::navigation::position::T
     track(rec, None, &TrackOptions::default(), &mut Silent).unwrap()
 }
 
-/// A gzip-compressed PyShoe trial of tests/fixtures/pyshoe-vicon.
+/// A gzip-compressed PyShoe trial of tests/fixtures/pyshoe-vicon (`trials::read_trial`).
 fn pyshoe_gz(name: &str) -> pyshoe::PyShoeTrial {
-    let path = format!(
-        "{}/../../tests/fixtures/pyshoe-vicon/{name}.csv.gz",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let mut text = String::new();
-    flate2::read::GzDecoder::new(std::fs::File::open(&path).unwrap())
-        .read_to_string(&mut text)
-        .unwrap();
-    pyshoe::read(&text).unwrap()
+    trials::read_trial(name).unwrap()
 }
 
 /// Two walking trials from two sessions with the defaults (one set for every recording, chosen by
@@ -269,9 +260,7 @@ fn pyshoe_vicon_armse_at_most_pyshoes_best() {
 }
 
 fn ngimu(name: &str) -> imu_core::Recording {
-    xio::read_ngimu(&fixture(&format!("xio-gait/{name}")))
-        .unwrap()
-        .recording
+    trials::xio_walk(name).unwrap()
 }
 
 fn cal_inertial(name: &str) -> imu_core::Recording {

@@ -202,8 +202,7 @@ pub fn with_wait(
     let r = &trial.recording;
     let n = r.len();
     let (acc, gyr) = (r.acc().expect("acc"), r.gyr().expect("gyr"));
-    let mut dts: Vec<f64> = r.t_s.windows(2).map(|w| w[1] - w[0]).collect();
-    let dt = median_of(std::mem::take(&mut dts));
+    let dt = r.median_dt_s().expect("a trial of two samples or more");
     let runs = imu_core::navigation::stance_detector::still_runs(&trial.zv);
     let played = |r: std::ops::Range<usize>| {
         let trim = ((0.05 / dt) as usize).min(r.len() / 4);
