@@ -1,0 +1,167 @@
+//! How the track's heading wanders on the 16 PyShoe Vicon trials (issue 19): per trial, the heading error
+//! at PyShoe's alignment point (its one-point yaw minus the least-squares yaw), the stride-by-stride heading
+//! error after PyShoe's alignment (`benches/common/heading.rs`), its slope against time and distance, and
+//! the score. And the x-io walks: end point, lateral deviation of the straight line.
+//!
+//! `cargo run --release -p imu-core --example heading_drift` with the track defaults; env knobs to try a
+//! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `BGW=` gyro bias
+//! random walk, `BG0=` initial gyro-bias sigma (rad/s), `MAG=1` (x-io: magnetometer heading updates),
+//! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
+//! heading error against time for every trial.
+
+#[path = "../benches/common/pyshoe_trials.rs"]
+#[allow(dead_code)]
+mod trials;
+#[path = "../benches/common/heading.rs"]
+mod heading;
+
+use imu_core::navigation::position::{track, TrackOptions};
+use imu_core::navigation::pyshoe_score::score;
+use imu_core::Silent;
+
+fn env_f(name: &str) -> Option<f64> {
+    std::env::var(name).ok().and_then(|s| s.parse().ok())
+}
+
+fn options() -> TrackOptions {
+    let mut o = TrackOptions::default();
+    if let Some(s) = env_f("ZARU") {
+        o.zero_rate = s > 0.0;
+        o.noise.zero_rate_rad_s = s;
+    }
+    if let Some(s) = env_f("BGW") {
+        o.noise.gyr_bias_walk = s;
+    }
+    if let Some(s) = env_f("BG0") {
+        o.gyr_bias_floor_rad_s = s;
+    }
+    if let Some(m) = env_f("MAG") {
+        o.magnetometer = Some(m > 0.0);
+    }
+    o
+}
+
+fn main() -> Result<(), String> {
+    let all = trials::load_all()?;
+    let o = options();
+    let mut tsv = String::from("trial\tt_s\twalked_m\terror_deg\n");
+    let mut series = Vec::new();
+    println!("| trial | s | walked m | strides | heading at 0.8 m deg | stride heading RMS deg | drift deg/min | drift deg/100 m | ours PyShoe-aligned m | least squares m | PyShoe best m | ratio |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut ratios = Vec::new();
+    for t in &all {
+        let rec = &t.data.recording;
+        let tr = track(rec, None, &o, &mut Silent).map_err(|e| e.to_string())?;
+        let h = heading::heading_report(&rec.t_s, &tr.position_m, &t.data.vicon_m, &tr.footfalls);
+        let s = score(&tr.position_m, &t.data.vicon_m);
+        let walked = h.strides.last().map_or(0.0, |s| s.walked_m);
+        let ratio = s.armse_m / t.info.best_error_m;
+        ratios.push(ratio);
+        println!(
+            "| {} | {:.0} | {:.1} | {} | {:+.2} | {:.2} | {:+.2} | {:+.2} | {:.4} | {:.4} | {:.3} | {:.2} |",
+            t.info.trial,
+            rec.t_s.last().copied().unwrap_or(0.0),
+            walked,
+            h.strides.len(),
+            h.at_align_deg,
+            h.rms_deg,
+            h.drift_deg_per_min,
+            h.drift_deg_per_100m,
+            s.armse_m,
+            s.armse_least_squares_m,
+            t.info.best_error_m,
+            ratio
+        );
+        for st in &h.strides {
+            tsv.push_str(&format!(
+                "{}\t{:.3}\t{:.3}\t{:.3}\n",
+                t.info.trial, st.t_s, st.walked_m, st.error_deg
+            ));
+        }
+        series.push((t.info.trial.clone(), h.strides));
+    }
+    ratios.sort_by(f64::total_cmp);
+    println!(
+        "in sample with these options: median ratio {:.2}, worst {:.2}",
+        0.5 * (ratios[7] + ratios[8]),
+        ratios[15]
+    );
+    if let Ok(p) = std::env::var("TSV") {
+        std::fs::write(&p, tsv).map_err(|e| format!("{p}: {e}"))?;
+    }
+    if let Ok(p) = std::env::var("SVG") {
+        std::fs::write(&p, svg(&series)).map_err(|e| format!("{p}: {e}"))?;
+    }
+    xio(&o)
+}
+
+/// The x-io walks: end point and, for the straight line, lateral deviation from its best straight line.
+fn xio(o: &TrackOptions) -> Result<(), String> {
+    for (name, xio_m) in trials::XIO_LOOPS {
+        let rec = trials::xio_walk(name)?;
+        let t = track(&rec, None, o, &mut Silent).map_err(|e| e.to_string())?;
+        println!(
+            "x-io {name}: end point {:.3} m from the start (x-io {xio_m} m)",
+            t.summary.end_to_start_m
+        );
+    }
+    for name in [
+        "straightLine_CalInertialAndMag.csv",
+        "stairsAndCorridor_CalInertialAndMag.csv",
+        "spiralStairs_CalInertialAndMag.csv",
+    ] {
+        let path = format!(
+            "{}/../../tests/fixtures/xio-gait/{name}",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+        let rec = imu_core::io::import::xio::read_cal_inertial_and_mag(&text)
+            .map_err(|e| format!("{path}: {e}"))?
+            .recording;
+        let t = track(&rec, None, o, &mut Silent).map_err(|e| e.to_string())?;
+        let (rms, max) = heading::lateral_deviation(&t.position_m);
+        println!(
+            "x-io {name}: {}; lateral deviation from the best straight line RMS {rms:.3} m, max {max:.3} m",
+            t.summary
+        );
+    }
+    Ok(())
+}
+
+/// Heading error against time, one polyline per trial.
+fn svg(series: &[(String, Vec<heading::StrideHeading>)]) -> String {
+    let (w, h, m) = (900.0, 500.0, 50.0);
+    let tmax = series
+        .iter()
+        .flat_map(|(_, s)| s.iter().map(|x| x.t_s))
+        .fold(1.0, f64::max);
+    let emax = series
+        .iter()
+        .flat_map(|(_, s)| s.iter().map(|x| x.error_deg.abs()))
+        .fold(1.0, f64::max)
+        .min(30.0);
+    let x = |t: f64| m + (w - 2.0 * m) * t / tmax;
+    let y = |e: f64| h / 2.0 - (h / 2.0 - m) * e.clamp(-emax, emax) / emax;
+    let mut out = format!(
+        "<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' font-family='sans-serif' font-size='12'>\n\
+         <rect width='100%' height='100%' fill='white'/>\n\
+         <line x1='{m}' y1='{}' x2='{}' y2='{}' stroke='#888'/>\n\
+         <text x='{m}' y='20'>stride heading error after PyShoe's alignment, deg (+-{emax:.1}) against time (0-{tmax:.0} s), 16 PyShoe trials</text>\n",
+        h / 2.0,
+        w - m,
+        h / 2.0
+    );
+    for (i, (_, s)) in series.iter().enumerate() {
+        let hue = (i * 360 / series.len().max(1)) as f64;
+        let pts: Vec<String> = s
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", x(p.t_s), y(p.error_deg)))
+            .collect();
+        out.push_str(&format!(
+            "<polyline fill='none' stroke='hsl({hue},70%,45%)' points='{}'/>\n",
+            pts.join(" ")
+        ));
+    }
+    out.push_str("</svg>\n");
+    out
+}
