@@ -15,6 +15,11 @@ pub const FLAG_MAG_ABSENT: u8 = 0x04;
 pub const FLAG_DT_SATURATED: u8 = 0x08;
 /// Flag bit: no temperature (a recording without it, re-encoded); the word is zero.
 pub const FLAG_TEMP_ABSENT: u8 = 0x10;
+/// Flag bit: the first update after a (re)start of the board's sample stream (power-up, a
+/// restart after a stall or an I2C error, a reset after a FIFO overflow): there is no earlier
+/// sample to measure from, so dt is the nominal period 1 / sample rate. Integrate nothing across
+/// it: the interval to the previous frame (if any) is unknown.
+pub const FLAG_DT_NOMINAL: u8 = 0x20;
 
 /// One update in sensor counts, little-endian on the wire. Axes are each chip's own.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -45,6 +50,10 @@ impl RawSample {
     /// True if the board has no magnetometer.
     pub fn mag_absent(&self) -> bool {
         self.flags & FLAG_MAG_ABSENT != 0
+    }
+    /// True if this update starts a stream and dt is the nominal period, not a measured interval.
+    pub fn dt_nominal(&self) -> bool {
+        self.flags & FLAG_DT_NOMINAL != 0
     }
 
     /// Writes the payload (see `docs/protocol.md`, "Data frame").

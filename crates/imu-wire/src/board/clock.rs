@@ -32,6 +32,29 @@ impl DtClock {
     }
 }
 
+/// Extends a 32-bit cycle counter (53.7 s at 80 MHz) to 64 bits; read it at least once per wrap.
+#[derive(Debug, Clone, Copy)]
+pub struct Cycles64 {
+    last: u32,
+    high: u64,
+}
+
+impl Cycles64 {
+    /// Starts from the counter value `now`.
+    pub fn new(now: u32) -> Self {
+        Self { last: now, high: 0 }
+    }
+
+    /// The 64-bit count for the counter value `now`.
+    pub fn extend(&mut self, now: u32) -> u64 {
+        if now < self.last {
+            self.high += 1 << 32;
+        }
+        self.last = now;
+        self.high | now as u64
+    }
+}
+
 /// A dt in microseconds for the 16-bit wire field: (value, saturated).
 pub fn dt_to_wire(dt_us: u32) -> (u16, bool) {
     if dt_us > u16::MAX as u32 {
@@ -60,5 +83,14 @@ mod tests {
         assert!(cycles / 80 - total <= 1, "{total} vs {}", cycles / 80);
         assert_eq!(dt_to_wire(70_000), (65535, true));
         assert_eq!(dt_to_wire(4_347), (4_347, false));
+    }
+
+    #[test]
+    fn extends_across_two_wraps() {
+        let mut c = Cycles64::new(u32::MAX - 10);
+        assert_eq!(c.extend(u32::MAX - 5), u32::MAX as u64 - 5);
+        assert_eq!(c.extend(4), (1u64 << 32) + 4);
+        assert_eq!(c.extend(3_000_000_000), (1u64 << 32) + 3_000_000_000);
+        assert_eq!(c.extend(7), (2u64 << 32) + 7);
     }
 }

@@ -1,17 +1,13 @@
 //! The whole board: start-up (probe, init, report what is missing) and one update.
 
-use super::ak8963::{self, MagReading};
+use super::ak8963;
 use super::bmp280::{self, Calibration};
 use super::bus::{Delay, I2cBus};
-use super::clock::dt_to_wire;
 use super::mpu9250::{self, MpuSettings};
 use crate::baro::Baro;
 use crate::config::{
     AccelRange, Config, GyroRange, MagResolution, PROTOCOL_VERSION, SENSOR_AK8963, SENSOR_BMP280,
     SENSOR_MPU9250,
-};
-use crate::sample::{
-    RawSample, FLAG_DT_SATURATED, FLAG_MAG_ABSENT, FLAG_MAG_FRESH, FLAG_MAG_OVERFLOW,
 };
 use crate::status::{Status, StatusCode};
 
@@ -48,7 +44,6 @@ pub struct Board {
     mpu_addr: u8,
     asa: Option<[u8; 3]>,
     baro: Option<(u8, Calibration)>,
-    last_mag: MagReading,
 }
 
 /// Up to two non-fatal problems found at start (magnetometer, barometer).
@@ -85,10 +80,6 @@ impl Board {
             mpu_addr,
             asa,
             baro,
-            last_mag: MagReading {
-                counts: [0; 3],
-                overflow: false,
-            },
         };
         let sensors = board.sensors();
         for w in warnings.iter_mut().flatten() {
@@ -129,48 +120,19 @@ impl Board {
         }
     }
 
-    /// True when the MPU-9250 has a new sample.
-    pub fn ready<B: I2cBus>(&self, bus: &mut B) -> Result<bool, Status> {
-        mpu9250::data_ready(bus, self.mpu_addr).map_err(|_| self.i2c_error(self.mpu_addr))
+    /// True if the AK8963 answered.
+    pub fn has_mag(&self) -> bool {
+        self.asa.is_some()
+    }
+
+    /// The MPU-9250's nominal sample period, us: (1 + SMPLRT_DIV) ms at the 1 kHz internal rate
+    /// of DLPF_CFG 1..6.
+    pub fn nominal_period_us(&self) -> u32 {
+        1000 * (1 + self.settings.mpu.smplrt_div as u32)
     }
 
     fn i2c_error(&self, addr: u8) -> Status {
         Status::new(StatusCode::I2cError, 0, addr, self.sensors())
-    }
-
-    /// Reads one update: accel, gyro, temperature, and the magnetometer if it has a new sample
-    /// (else the previous one, flag clear). `dt_us` is the measured interval.
-    pub fn read_sample<B: I2cBus>(&mut self, bus: &mut B, dt_us: u32) -> Result<RawSample, Status> {
-        let (acc, temp, gyr) =
-            mpu9250::read_burst(bus, self.mpu_addr).map_err(|_| self.i2c_error(self.mpu_addr))?;
-        let (dt, saturated) = dt_to_wire(dt_us);
-        let mut flags = if saturated { FLAG_DT_SATURATED } else { 0 };
-        if self.asa.is_some() {
-            if let Some(m) =
-                ak8963::read_if_ready(bus).map_err(|_| self.i2c_error(ak8963::ADDRESS))?
-            {
-                self.last_mag = m;
-                flags |= FLAG_MAG_FRESH;
-            }
-            if self.last_mag.overflow {
-                flags |= FLAG_MAG_OVERFLOW;
-            }
-        } else {
-            flags |= FLAG_MAG_ABSENT;
-        }
-        let mag = if self.asa.is_some() {
-            self.last_mag.counts
-        } else {
-            [0; 3]
-        };
-        Ok(RawSample {
-            dt_us: dt,
-            acc,
-            gyr,
-            mag,
-            temp,
-            flags,
-        })
     }
 
     /// A barometer reading, `None` without a BMP280.
@@ -182,138 +144,32 @@ impl Board {
 
 #[cfg(test)]
 mod tests {
+    use super::super::sim::{Sim, SimDelay};
     use super::*;
     use crate::config::Config;
-
-    /// A simulated CJMCU-10DOF: register files for the three chips; the AK8963 answers only with
-    /// the MPU-9250 bypass on, its ASA only in fuse-ROM mode.
-    struct Sim {
-        mpu: Option<(u8, [u8; 128])>,
-        ak: Option<[u8; 32]>,
-        bmp: Option<(u8, [u8; 256])>,
-        fail_after: Option<usize>,
-        transfers: usize,
-    }
-
-    #[derive(Debug)]
-    struct Nack;
-
-    impl Sim {
-        fn full() -> Self {
-            let mut mpu = [0u8; 128];
-            mpu[mpu9250::WHO_AM_I as usize] = 0x71;
-            let burst: [u8; 14] = [
-                0x40, 0x00, 0, 0, 0xC0, 0x00, 0x0D, 0x0B, 0, 131, 0, 0, 0xFF, 0x7D,
-            ];
-            mpu[0x3B..0x3B + 14].copy_from_slice(&burst);
-            mpu[mpu9250::INT_STATUS as usize] = 1;
-            let mut ak = [0u8; 32];
-            ak[0] = 0x48;
-            ak[0x10..0x13].copy_from_slice(&[176, 128, 100]);
-            ak[0x03..0x0A].copy_from_slice(&[0x10, 0, 0xF0, 0xFF, 0x20, 0, 0x10]);
-            ak[ak8963::ST1 as usize] = 1;
-            let mut bmp = [0u8; 256];
-            bmp[0xD0] = 0x58;
-            let cal: [u16; 12] = [
-                27504,
-                26435,
-                -1000i16 as u16,
-                36477,
-                -10685i16 as u16,
-                3024,
-                2855,
-                140,
-                -7i16 as u16,
-                15500,
-                -14600i16 as u16,
-                6000,
-            ];
-            for (i, w) in cal.iter().enumerate() {
-                bmp[0x88 + 2 * i..0x8A + 2 * i].copy_from_slice(&w.to_le_bytes());
-            }
-            bmp[0xF7..0xFD].copy_from_slice(&[0x65, 0x5A, 0xC0, 0x7E, 0xED, 0x00]);
-            Self {
-                mpu: Some((0x68, mpu)),
-                ak: Some(ak),
-                bmp: Some((0x77, bmp)),
-                fail_after: None,
-                transfers: 0,
-            }
-        }
-
-        fn regs(&mut self, addr: u8) -> Option<&mut [u8]> {
-            let bypass = self
-                .mpu
-                .as_ref()
-                .is_some_and(|(_, r)| r[mpu9250::INT_PIN_CFG as usize] & 0x02 != 0);
-            match (&mut self.mpu, &mut self.ak, &mut self.bmp) {
-                (Some((a, r)), _, _) if *a == addr => Some(&mut r[..]),
-                (_, Some(r), _) if addr == ak8963::ADDRESS && bypass => Some(&mut r[..]),
-                (_, _, Some((a, r))) if *a == addr => Some(&mut r[..]),
-                _ => None,
-            }
-        }
-        fn count(&mut self) -> Result<(), Nack> {
-            self.transfers += 1;
-            match self.fail_after {
-                Some(n) if self.transfers > n => Err(Nack),
-                _ => Ok(()),
-            }
-        }
-    }
-
-    impl I2cBus for Sim {
-        type Error = Nack;
-        fn write(&mut self, addr: u8, bytes: &[u8]) -> Result<(), Nack> {
-            self.count()?;
-            let regs = self.regs(addr).ok_or(Nack)?;
-            let reg = bytes[0] as usize;
-            for (i, b) in bytes[1..].iter().enumerate() {
-                if let Some(r) = regs.get_mut(reg + i) {
-                    *r = *b;
-                }
-            }
-            Ok(())
-        }
-        fn write_read(&mut self, addr: u8, bytes: &[u8], buf: &mut [u8]) -> Result<(), Nack> {
-            self.count()?;
-            let is_ak = addr == ak8963::ADDRESS;
-            let regs = self.regs(addr).ok_or(Nack)?;
-            let reg = bytes[0] as usize;
-            let fuse = regs.get(ak8963::CNTL1 as usize).copied() == Some(ak8963::MODE_FUSE_ROM);
-            for (i, b) in buf.iter_mut().enumerate() {
-                let r = reg + i;
-                *b = if is_ak && (0x10..0x13).contains(&r) && !fuse {
-                    0
-                } else {
-                    regs.get(r).copied().unwrap_or(0)
-                };
-            }
-            Ok(())
-        }
-    }
-
-    struct NoDelay(u32);
-    impl Delay for NoDelay {
-        fn delay_ms(&mut self, ms: u32) {
-            self.0 += ms;
-        }
-    }
+    use core::cell::Cell;
 
     fn settings() -> BoardSettings {
         BoardSettings::for_baud(115_200, [0, 1, 0])
     }
 
     #[test]
-    fn full_board_starts_configures_and_reads() {
-        let mut bus = Sim::full();
-        let mut d = NoDelay(0);
-        let (mut board, warnings) = Board::start(&mut bus, &mut d, settings()).unwrap();
+    fn full_board_starts_configures_and_reads_the_barometer() {
+        let clock = Cell::new(0);
+        let mut bus = Sim::full(&clock);
+        let mut d = SimDelay(&clock, 0);
+        let (board, warnings) = Board::start(&mut bus, &mut d, settings()).unwrap();
         assert_eq!(warnings, [None, None]);
-        assert!(d.0 >= 100, "waited after the reset");
+        assert!(d.1 >= 100, "waited after the reset");
         let (_, mpu) = bus.mpu.as_ref().unwrap();
         assert_eq!(mpu[mpu9250::SMPLRT_DIV as usize], 2);
         assert_eq!(mpu[mpu9250::INT_PIN_CFG as usize], 0x02);
+        assert_eq!(mpu[mpu9250::INT_ENABLE as usize], 0x10, "FIFO_OFLOW_EN");
+        assert_eq!(
+            mpu[mpu9250::USER_CTRL as usize],
+            0x00,
+            "no I2C master, FIFO off"
+        );
         assert_eq!(
             bus.ak.unwrap()[ak8963::CNTL1 as usize],
             0x16,
@@ -326,22 +182,8 @@ mod tests {
             (cfg.sample_rate_hz, cfg.sensors, cfg.baud),
             (333, 7, 115_200)
         );
-        assert!(board.ready(&mut bus).unwrap());
-        let s = board.read_sample(&mut bus, 3000).unwrap();
-        assert_eq!(s.acc, [16384, 0, -16384]);
-        assert_eq!(s.temp, 3339);
-        assert_eq!(s.gyr, [131, 0, -131]);
-        assert_eq!(s.mag, [16, -16, 32]);
-        assert_eq!(s.flags, FLAG_MAG_FRESH);
-        let si = cfg.to_si(&s);
-        assert!((si.acc[0] - 9.80665).abs() < 1e-12);
-        assert!((si.mag.unwrap()[1] - 16.0 * 0.15 * 1.1875).abs() < 1e-12);
-        // No new magnetometer sample: previous triple, fresh flag clear.
-        bus.ak.as_mut().unwrap()[ak8963::ST1 as usize] = 0;
-        let s2 = board.read_sample(&mut bus, 70_000).unwrap();
-        assert_eq!(s2.mag, s.mag);
-        assert_eq!(s2.flags, FLAG_DT_SATURATED);
-        assert_eq!(s2.dt_us, 65535);
+        assert_eq!(board.nominal_period_us(), 3000);
+        assert!(board.has_mag());
         let baro = board.read_baro(&mut bus).unwrap().unwrap();
         assert_eq!(baro.temp_centi_c, 2508);
         assert!((baro.pressure_pa() - 100_653.27).abs() < 0.5);
@@ -349,25 +191,26 @@ mod tests {
 
     #[test]
     fn missing_mpu_is_fatal_with_the_wiring_sentence() {
-        let mut bus = Sim::full();
+        let clock = Cell::new(0);
+        let mut bus = Sim::full(&clock);
         bus.mpu = None;
-        let err = Board::start(&mut bus, &mut NoDelay(0), settings()).unwrap_err();
+        let err = Board::start(&mut bus, &mut SimDelay(&clock, 0), settings()).unwrap_err();
         assert_eq!(err.kind(), Some(StatusCode::MpuNotFound));
         assert!(err
             .message()
             .starts_with("MPU-9250 not found on I2C0: check SDA/SCL wiring"));
-        let mut bus = Sim::full();
+        let mut bus = Sim::full(&clock);
         bus.mpu.as_mut().unwrap().1[mpu9250::WHO_AM_I as usize] = 0x70;
-        let err = Board::start(&mut bus, &mut NoDelay(0), settings()).unwrap_err();
+        let err = Board::start(&mut bus, &mut SimDelay(&clock, 0), settings()).unwrap_err();
         assert_eq!(
             (err.kind(), err.arg, err.addr),
             (Some(StatusCode::MpuWrongId), 0x70, 0x68)
         );
-        let mut bus = Sim::full();
+        let mut bus = Sim::full(&clock);
         bus.mpu.as_mut().unwrap().0 = 0x69;
         bus.mpu.as_mut().unwrap().1[mpu9250::WHO_AM_I as usize] = 0x73;
         assert_eq!(
-            Board::start(&mut bus, &mut NoDelay(0), settings())
+            Board::start(&mut bus, &mut SimDelay(&clock, 0), settings())
                 .unwrap()
                 .0
                 .mpu_addr(),
@@ -377,19 +220,18 @@ mod tests {
 
     #[test]
     fn missing_mag_and_baro_are_warnings() {
-        let mut bus = Sim::full();
+        let clock = Cell::new(0);
+        let mut bus = Sim::full(&clock);
         bus.ak = None;
         bus.bmp.as_mut().unwrap().1[0xD0] = 0x60;
-        let (mut board, w) = Board::start(&mut bus, &mut NoDelay(0), settings()).unwrap();
+        let (board, w) = Board::start(&mut bus, &mut SimDelay(&clock, 0), settings()).unwrap();
         assert_eq!(w[0].unwrap().kind(), Some(StatusCode::MagNotFound));
         assert_eq!(
             (w[1].unwrap().kind(), w[1].unwrap().arg),
             (Some(StatusCode::BaroWrongId), 0x60)
         );
         assert_eq!(w[0].unwrap().sensors, SENSOR_MPU9250);
-        let s = board.read_sample(&mut bus, 3000).unwrap();
-        assert_eq!(s.flags, FLAG_MAG_ABSENT);
-        assert_eq!(board.config().to_si(&s).mag, None);
+        assert!(!board.has_mag());
         assert!(board.read_baro(&mut bus).is_none());
         assert_eq!(
             board.config(),
@@ -404,11 +246,15 @@ mod tests {
     }
 
     #[test]
-    fn bus_failure_mid_stream_is_an_i2c_status() {
-        let mut bus = Sim::full();
-        let (mut board, _) = Board::start(&mut bus, &mut NoDelay(0), settings()).unwrap();
+    fn bus_failure_on_the_barometer_is_an_i2c_status() {
+        let clock = Cell::new(0);
+        let mut bus = Sim::full(&clock);
+        let (board, _) = Board::start(&mut bus, &mut SimDelay(&clock, 0), settings()).unwrap();
         bus.fail_after = Some(bus.transfers);
-        let e = board.read_sample(&mut bus, 1000).unwrap_err();
-        assert_eq!((e.kind(), e.addr), (Some(StatusCode::I2cError), 0x68));
+        let e = board.read_baro(&mut bus).unwrap().unwrap_err();
+        assert_eq!(
+            (e.kind(), e.addr, e.sensors),
+            (Some(StatusCode::I2cError), 0x77, 7)
+        );
     }
 }

@@ -1,6 +1,6 @@
 //! MPU-9250 accelerometer, gyroscope and die temperature (register map rev. 1.6).
 
-use super::bus::{read_reg, read_regs, write_reg, Delay, I2cBus};
+use super::bus::{read_reg, write_reg, Delay, I2cBus};
 use crate::config::{AccelRange, GyroRange};
 use crate::frame::FrameType;
 use crate::status::{Status, StatusCode};
@@ -22,13 +22,14 @@ pub const ACCEL_CONFIG: u8 = 0x1C;
 pub const ACCEL_CONFIG2: u8 = 0x1D;
 /// INT_PIN_CFG: BYPASS_EN is bit 1 (AK8963 on the main I2C bus).
 pub const INT_PIN_CFG: u8 = 0x37;
-/// INT_ENABLE: RAW_RDY_EN is bit 0.
+/// INT_ENABLE: FIFO_OFLOW_EN is bit 4, RAW_RDY_EN bit 0.
 pub const INT_ENABLE: u8 = 0x38;
-/// INT_STATUS: RAW_DATA_RDY_INT is bit 0 (cleared on read).
+/// INT_STATUS: FIFO_OFLOW_INT is bit 4, RAW_DATA_RDY_INT bit 0 (cleared on read).
 pub const INT_STATUS: u8 = 0x3A;
-/// ACCEL_XOUT_H: start of the 14-byte burst accel, temp, gyro (big-endian).
+/// ACCEL_XOUT_H: start of the 14 bytes accel, temp, gyro (big-endian), the order in which the
+/// FIFO receives them too.
 pub const ACCEL_XOUT_H: u8 = 0x3B;
-/// USER_CTRL: I2C_MST_EN is bit 5 (must be 0 for bypass).
+/// USER_CTRL: FIFO_EN bit 6, I2C_MST_EN bit 5 (must be 0 for bypass), FIFO_RST bit 2.
 pub const USER_CTRL: u8 = 0x6A;
 /// PWR_MGMT_1: H_RESET bit 7, CLKSEL bits 2:0.
 pub const PWR_MGMT_1: u8 = 0x6B;
@@ -116,7 +117,8 @@ pub fn probe<B: I2cBus>(bus: &mut B) -> Result<u8, Status> {
     Err(Status::new(StatusCode::MpuNotFound, 0, ADDRESSES[0], 0))
 }
 
-/// Resets and configures the MPU-9250 at `addr` (enables the AK8963 bypass).
+/// Resets and configures the MPU-9250 at `addr` (enables the AK8963 bypass and the FIFO overflow
+/// status; the FIFO itself starts with [`super::fifo::reset_and_enable`]).
 pub fn init<B: I2cBus, D: Delay>(
     bus: &mut B,
     delay: &mut D,
@@ -129,27 +131,16 @@ pub fn init<B: I2cBus, D: Delay>(
     for (reg, val) in s.register_writes() {
         write_reg(bus, addr, reg, val).map_err(err)?;
     }
-    write_reg(bus, addr, INT_ENABLE, 0x01).map_err(err)?;
+    write_reg(bus, addr, INT_ENABLE, super::fifo::INT_ENABLE_FIFO_OFLOW).map_err(err)?;
     delay.delay_ms(10);
     Ok(())
 }
 
-/// True if a new sample is ready (INT_STATUS.RAW_DATA_RDY_INT; reading clears it).
-pub fn data_ready<B: I2cBus>(bus: &mut B, addr: u8) -> Result<bool, B::Error> {
-    Ok(read_reg(bus, addr, INT_STATUS)? & 0x01 != 0)
-}
-
-/// Accel, temperature and gyro counts from the 14-byte burst at ACCEL_XOUT_H (big-endian).
+/// Accel, temperature and gyro counts from the 14 bytes of one sample (ACCEL_XOUT_H order,
+/// big-endian), as a FIFO sample or a register burst.
 pub fn parse_burst(b: &[u8; 14]) -> ([i16; 3], i16, [i16; 3]) {
     let w = |i: usize| i16::from_be_bytes([b[2 * i], b[2 * i + 1]]);
     ([w(0), w(1), w(2)], w(3), [w(4), w(5), w(6)])
-}
-
-/// Reads the 14-byte burst.
-pub fn read_burst<B: I2cBus>(bus: &mut B, addr: u8) -> Result<([i16; 3], i16, [i16; 3]), B::Error> {
-    let mut b = [0u8; 14];
-    read_regs(bus, addr, ACCEL_XOUT_H, &mut b)?;
-    Ok(parse_burst(&b))
 }
 
 #[cfg(test)]
