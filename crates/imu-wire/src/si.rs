@@ -89,8 +89,15 @@ impl Config {
             ];
             Some([ak[1], ak[0], -ak[2]])
         };
+        // A stream's first update (`FLAG_DT_NOMINAL`) has no measured interval: its dt is the
+        // nominal period of the rate in force, whatever the word holds.
+        let dt_s = if raw.dt_nominal() && self.sample_rate_hz > 0 {
+            1.0 / f64::from(self.sample_rate_hz)
+        } else {
+            raw.dt_us as f64 * 1e-6
+        };
         SiSample {
-            dt_s: Some(raw.dt_us as f64 * 1e-6),
+            dt_s: Some(dt_s),
             acc: [
                 raw.acc[0] as f64 * a,
                 raw.acc[1] as f64 * a,
@@ -206,6 +213,21 @@ mod tests {
         assert!(close(m[1], 150.0, 1e-12) && m[0] == 0.0 && m[2] == 0.0);
         assert!(close(s.temp_c.unwrap(), 3339.0 / 333.87 + 21.0, 1e-12));
         assert!(close(s.dt_s.unwrap(), 0.00435, 1e-15));
+        // The first update of a stream: the nominal period of the config's rate, not the word.
+        let first = RawSample {
+            flags: crate::sample::FLAG_DT_NOMINAL,
+            ..raw
+        };
+        assert_eq!(c.to_si(&first).dt_s, Some(1.0 / 333.0));
+        let no_rate = Config {
+            sample_rate_hz: 0,
+            ..c
+        };
+        assert_eq!(
+            no_rate.to_si(&first).dt_s,
+            Some(0.00435),
+            "no rate: the word as sent"
+        );
         assert!(s.mag_fresh && !s.mag_overflow);
 
         let c16 = Config {

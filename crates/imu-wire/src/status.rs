@@ -115,6 +115,41 @@ impl Status {
     }
 }
 
+/// `arg` of an [`StatusCode::I2cError`] sent because no sample came for 200 ms (a data-ready
+/// stall: no transfer failed).
+pub const I2C_STALL_ARG: u8 = 1;
+
+/// The sentence with what the frame carries beyond its code (docs/protocol.md, status table):
+/// the id byte read for the wrong-id codes, the address for an I2C failure, e.g. "A device
+/// answered at the MPU-9250 address with an unexpected WHO_AM_I: ... (id read 0x70 at address
+/// 0x68)". A data-ready stall (code 7, `arg` [`I2C_STALL_ARG`]) gets its own sentence.
+impl core::fmt::Display for Status {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if self.kind() == Some(StatusCode::I2cError) && self.arg == I2C_STALL_ARG {
+            return write!(
+                f,
+                "The MPU-9250 at 0x{:02X} answers but delivered no sample for 200 ms: the board restarts \
+                 its sensors. If this repeats, unplug the board for a few seconds (a power cycle resets \
+                 the MPU-9250) and check its 3.3 V supply.",
+                self.addr
+            );
+        }
+        f.write_str(self.message())?;
+        match self.kind() {
+            Some(StatusCode::MpuWrongId | StatusCode::MagWrongId | StatusCode::BaroWrongId) => {
+                write!(
+                    f,
+                    " (id read 0x{:02X} at address 0x{:02X})",
+                    self.arg, self.addr
+                )
+            }
+            Some(StatusCode::I2cError) => write!(f, " (address 0x{:02X})", self.addr),
+            Some(_) => Ok(()),
+            None => write!(f, " (code {})", self.code),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,5 +179,40 @@ mod tests {
         }
         .message()
         .contains("update"));
+    }
+
+    #[test]
+    fn display_adds_what_the_frame_carries() {
+        extern crate std;
+        use std::string::ToString;
+        let wrong = Status::new(StatusCode::MpuWrongId, 0x70, 0x68, 0).to_string();
+        assert!(wrong.starts_with(StatusCode::MpuWrongId.message()));
+        assert!(
+            wrong.ends_with(". (id read 0x70 at address 0x68)"),
+            "{wrong}"
+        );
+        let stall = Status::new(StatusCode::I2cError, I2C_STALL_ARG, 0x69, 1).to_string();
+        assert!(
+            stall.starts_with("The MPU-9250 at 0x69 answers but delivered no sample for 200 ms"),
+            "{stall}"
+        );
+        assert!(
+            stall.contains("unplug the board for a few seconds"),
+            "{stall}"
+        );
+        assert!(Status::new(StatusCode::I2cError, 0, 0x76, 1)
+            .to_string()
+            .ends_with("(address 0x76)"));
+        assert_eq!(
+            Status::new(StatusCode::MpuNotFound, 0, 0x68, 0).to_string(),
+            StatusCode::MpuNotFound.message()
+        );
+        let unknown = Status {
+            code: 42,
+            arg: 0,
+            addr: 0,
+            sensors: 0,
+        };
+        assert!(unknown.to_string().ends_with("update imu-lab. (code 42)"));
     }
 }

@@ -3,7 +3,9 @@
 //! The time of a data frame is the sum of the dt of the frames so far. Frames lost on the way
 //! (counted by the sequence numbers of frames of any type) are taken as data frames at the last
 //! interval, so the timeline does not shrink after a dropout. A zero interval after the first
-//! frame becomes 1 us so times strictly increase. Text lines have no dt: they get `n / rate`.
+//! frame becomes 1 us so times strictly increase. The first update of a board's stream
+//! (`FLAG_DT_NOMINAL`: no measured interval) takes the nominal period of the rate in force (the
+//! decoder's `si.dt_s`), whatever its dt word holds. Text lines have no dt: they get `n / rate`.
 
 use crate::decoder::Event;
 
@@ -62,10 +64,13 @@ impl Timeline {
         self.last_seq = Some(seq);
         self.lost += gap;
         self.t_us += gap * self.last_dt_us;
-        let Event::Data { raw, .. } = e else {
+        let Event::Data { raw, si, .. } = e else {
             return None;
         };
-        let dt = raw.dt_us as u64;
+        let dt = match si.dt_s {
+            Some(nominal_s) if raw.dt_nominal() => (nominal_s * 1e6).round() as u64,
+            _ => raw.dt_us as u64,
+        };
         self.t_us += if self.samples == 0 { dt } else { dt.max(1) };
         if dt > 0 {
             self.last_dt_us = dt;
@@ -113,6 +118,22 @@ mod tests {
             Some(0.011501),
             "times strictly increase"
         );
+        // A restart: the first frame's word says 40 ms (time since the loop began), its flag says
+        // the interval is unknown; the decoder's nominal 1 / 333 Hz is taken (3003 us).
+        let restart = Event::Data {
+            seq: 17,
+            raw: RawSample {
+                dt_us: 40_000,
+                flags: crate::sample::FLAG_DT_NOMINAL,
+                ..RawSample::default()
+            },
+            si: Config::default().to_si(&RawSample {
+                dt_us: 40_000,
+                flags: crate::sample::FLAG_DT_NOMINAL,
+                ..RawSample::default()
+            }),
+        };
+        assert_eq!(t.time_of(&restart), Some(0.014504));
         let mut x = Timeline::new(50.0);
         assert_eq!(x.time_of(&Event::Text(SiSample::default())), Some(0.0));
         assert_eq!(x.time_of(&Event::Text(SiSample::default())), Some(0.02));
