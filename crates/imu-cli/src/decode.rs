@@ -1,12 +1,138 @@
 //! `imu-lab decode stream.bin --out REC.csv`: an imu-wire stream (or CSV / MotionCal `Raw:` text
-//! lines) to a recording CSV, with what the decoder dropped.
+//! lines) to a recording CSV, with what the decoder dropped and what the board reported.
+//!
+//! Exit codes: 0 samples written; 1 an error (unreadable file, not a stream, text without
+//! `--rate`, unwritable output); 2 a usage error (clap); [`EXIT_BOARD_SENT_NO_SAMPLES`] (3) the
+//! stream is the board's (valid frames) but holds no sample: the message lists what the board
+//! reported (e.g. "MPU-9250 not found ...", 12 times) and nothing is written.
 
+use crate::board_report::BoardReport;
 use clap::{Args as ClapArgs, ValueEnum};
 use imu_core::io::recording_csv::write_csv;
 use imu_core::{Recording, Sample};
-use imu_wire::{CsvUnits, Decoder, Event, Stats, Timeline};
+use imu_wire::{Config, CsvUnits, Decoder, Event, Stats, Timeline};
 use nalgebra::Vector3;
 use std::path::PathBuf;
+use thiserror::Error;
+
+/// Exit code of `imu-lab decode` when the stream holds the board's frames (status, config) but
+/// no sample: the board reported a fault (or stopped) before streaming.
+pub const EXIT_BOARD_SENT_NO_SAMPLES: u8 = 3;
+
+/// The exit codes, for `imu-lab decode --help`.
+pub const EXIT_HELP: &str = "Exit codes: 0 samples written; 1 error (unreadable file, not a stream, \
+text lines without --rate, output not writable); 2 usage error; 3 the board sent no samples, only its \
+status or config frames (e.g. \"MPU-9250 not found\"): the message lists each status with its count and \
+nothing is written.";
+
+/// Why a decode wrote nothing, said so the user knows what to do.
+#[derive(Debug, Error)]
+pub enum DecodeError {
+    /// The file has no bytes.
+    #[error("the stream is empty: record some data from the board first")]
+    Empty,
+    /// Neither frames nor text lines.
+    #[error(
+        "no samples found in {bytes} bytes ({crc_failures} CRC failures, {garbage_bytes} garbage bytes): \
+         the file is neither an imu-wire stream nor CSV/MotionCal Raw: text lines"
+    )]
+    NotAStream {
+        /// Bytes read.
+        bytes: u64,
+        /// Frame candidates with a bad CRC.
+        crc_failures: u64,
+        /// Bytes that were neither frames nor text.
+        garbage_bytes: u64,
+    },
+    /// Text lines carry no time.
+    #[error("the stream is text lines, which carry no time: pass --rate HZ with the board's sample rate")]
+    TextNeedsRate,
+    /// Valid frames of the board, but not one sample (exit code 3).
+    #[error("{0}")]
+    BoardSentNoSamples(NoSamples),
+    /// The input file could not be read.
+    #[error("cannot read {path}: {why}; check the path")]
+    Read {
+        /// The path given.
+        path: String,
+        /// The system's reason.
+        why: String,
+    },
+    /// The output file could not be written.
+    #[error("cannot write {path}: {why}; check that the folder exists and is writable")]
+    Write {
+        /// The path given.
+        path: String,
+        /// The system's reason.
+        why: String,
+    },
+}
+
+impl DecodeError {
+    /// The process exit code for this error: [`EXIT_BOARD_SENT_NO_SAMPLES`] when the board
+    /// reported instead of streaming, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::BoardSentNoSamples(_) => EXIT_BOARD_SENT_NO_SAMPLES,
+            _ => 1,
+        }
+    }
+}
+
+/// A stream of the board's frames without a sample: what the board said instead.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NoSamples {
+    /// Bytes read.
+    pub bytes: u64,
+    /// The board's status frames, tallied.
+    pub report: BoardReport,
+    /// Config frames seen.
+    pub config_frames: u64,
+    /// The last config frame, if any.
+    pub config: Option<Config>,
+}
+
+impl std::fmt::Display for NoSamples {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let fatal = self.report.items.iter().any(|r| r.fatal);
+        let configs = match self.config_frames {
+            0 => String::new(),
+            1 => ", 1 config frame".into(),
+            n => format!(", {n} config frames"),
+        };
+        if self.report.is_empty() {
+            write!(
+                f,
+                "the board sent no samples and no status in {} bytes, only its configuration{configs}",
+                self.bytes
+            )?;
+            if let Some(c) = &self.config {
+                write!(f, " ({c})")?;
+            }
+            return f.write_str(
+                ": it started but its MPU-9250 delivered no sample; press the board's reset button, \
+                 check the MPU-9250's wiring and record again. Nothing was written.",
+            );
+        }
+        write!(
+            f,
+            "{} ({} status frames{configs} in {} bytes). The board said:",
+            if fatal {
+                "the board reported a fault and sent no samples"
+            } else {
+                "the board sent no samples, only its status reports"
+            },
+            self.report.frames(),
+            self.bytes
+        )?;
+        for line in self.report.lines() {
+            write!(f, "\n  {line}")?;
+        }
+        f.write_str(
+            "\nDo what the board's sentence says, press its reset button and record again. Nothing was written.",
+        )
+    }
+}
 
 /// Units of CSV text lines.
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -40,8 +166,8 @@ pub struct Decoded {
     pub recording: Recording,
     /// The decoder's counters.
     pub stats: Stats,
-    /// Distinct status sentences the board sent, in order of first appearance.
-    pub statuses: Vec<String>,
+    /// The board's status frames: distinct sentences with counts, in order of first appearance.
+    pub statuses: BoardReport,
     /// True if a config frame was seen (else the default ranges were assumed).
     pub config_seen: bool,
     /// Samples left out because their time did not follow the previous one (text mixed with frames).
@@ -53,38 +179,45 @@ pub struct Decoded {
 /// `rate` for text lines. Columns follow the first sample; a later sample without magnetometer repeats
 /// the last field (temperature likewise), a later one with a magnetometer the recording lacks
 /// drops it.
-pub fn decode(bytes: &[u8], rate: Option<f64>, units: CsvUnits) -> Result<Decoded, String> {
+///
+/// A stream of valid frames without a sample is [`DecodeError::BoardSentNoSamples`], carrying what
+/// the board reported.
+pub fn decode(bytes: &[u8], rate: Option<f64>, units: CsvUnits) -> Result<Decoded, DecodeError> {
     if bytes.is_empty() {
-        return Err("the stream is empty: record some data from the board first".into());
+        return Err(DecodeError::Empty);
     }
     let mut dec = Decoder::with_csv_units(units);
     let mut events = Vec::new();
     dec.feed(bytes, |e| events.push(e));
     dec.finish(|e| events.push(e));
     let stats = *dec.stats();
-    let mut statuses: Vec<String> = Vec::new();
+    let mut statuses = BoardReport::default();
     for e in &events {
         if let Event::Status { status, .. } = e {
-            let m = status.message().to_string();
-            if !statuses.contains(&m) {
-                statuses.push(m);
-            }
+            statuses.add(status);
         }
     }
     let first = events
         .iter()
         .find(|e| matches!(e, Event::Data { .. } | Event::Text(_)));
     let text_rate = match (first, rate) {
+        (None, _) if stats.status_frames > 0 || stats.config_frames > 0 => {
+            return Err(DecodeError::BoardSentNoSamples(NoSamples {
+                bytes: stats.bytes,
+                report: statuses,
+                config_frames: stats.config_frames,
+                config: dec.config().copied(),
+            }))
+        }
         (None, _) => {
-            return Err(format!(
-                "no samples found in {} bytes ({} CRC failures, {} garbage bytes): the file is neither an imu-wire stream nor CSV/MotionCal Raw: text lines",
-                bytes.len(),
-                stats.crc_failures,
-                stats.garbage_bytes
-            ))
+            return Err(DecodeError::NotAStream {
+                bytes: stats.bytes,
+                crc_failures: stats.crc_failures,
+                garbage_bytes: stats.garbage_bytes,
+            })
         }
         (Some(Event::Text(_)), Some(r)) if r.is_finite() && r > 0.0 => r,
-        (Some(Event::Text(_)), _) => return Err("the stream is text lines, which carry no time: pass --rate HZ with the board's sample rate".into()),
+        (Some(Event::Text(_)), _) => return Err(DecodeError::TextNeedsRate),
         (Some(_), _) => 1.0,
     };
     let mut timeline = Timeline::new(text_rate);
@@ -148,20 +281,20 @@ pub fn decode(bytes: &[u8], rate: Option<f64>, units: CsvUnits) -> Result<Decode
 }
 
 /// Runs the subcommand.
-pub fn run(args: Args) -> Result<(), String> {
-    let bytes = std::fs::read(&args.input)
-        .map_err(|e| format!("cannot read {}: {e}; check the path", args.input.display()))?;
+pub fn run(args: Args) -> Result<(), DecodeError> {
+    let bytes = std::fs::read(&args.input).map_err(|e| DecodeError::Read {
+        path: args.input.display().to_string(),
+        why: e.to_string(),
+    })?;
     let units = match args.csv_units {
         Units::Si => CsvUnits::Si,
         Units::GDps => CsvUnits::GDps,
     };
     let d = decode(&bytes, args.rate, units)?;
     let csv = write_csv(&d.recording);
-    std::fs::write(&args.out, csv).map_err(|e| {
-        format!(
-            "cannot write {}: {e}; check that the folder exists and is writable",
-            args.out.display()
-        )
+    std::fs::write(&args.out, csv).map_err(|e| DecodeError::Write {
+        path: args.out.display().to_string(),
+        why: e.to_string(),
     })?;
     let s = &d.stats;
     println!(
@@ -200,8 +333,8 @@ pub fn run(args: Args) -> Result<(), String> {
     if d.skipped > 0 {
         println!("warning: {} samples left out: the stream mixes text lines and frames whose times do not line up", d.skipped);
     }
-    for m in &d.statuses {
-        println!("board status: {m}");
+    for line in d.statuses.lines() {
+        println!("board status: {line}");
     }
     Ok(())
 }

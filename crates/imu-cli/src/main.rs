@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod allan;
+mod board_report;
 mod calibrate;
 mod convert;
 mod decode;
@@ -30,7 +31,9 @@ enum Command {
     Allan(allan::Args),
     /// Encode a recording CSV as an imu-wire byte stream (what the board sends).
     Encode(encode::Args),
-    /// Decode an imu-wire stream or CSV/MotionCal text lines into a recording CSV.
+    /// Decode an imu-wire stream or CSV/MotionCal text lines into a recording CSV; prints what the board
+    /// reported. Exit code 3: the board sent no samples, only its status (e.g. "MPU-9250 not found").
+    #[command(after_help = decode::EXIT_HELP)]
     Decode(decode::Args),
     /// Calibrate mag, gyro, accel or all (thesis order) from a recording; writes a calibration file.
     Calibrate(calibrate::Args),
@@ -52,7 +55,13 @@ fn main() -> ExitCode {
         Command::Convert(args) => convert::run(args),
         Command::Allan(args) => allan::run(args),
         Command::Encode(args) => encode::run(args),
-        Command::Decode(args) => decode::run(args),
+        Command::Decode(args) => match decode::run(args) {
+            Ok(()) => Ok(()),
+            Err(e) => {
+                eprintln!("imu-lab: {e}");
+                return ExitCode::from(e.exit_code());
+            }
+        },
         Command::Calibrate(args) => calibrate::run(args),
         Command::Track(args) => track::run(args),
         Command::Simulate(args) => simulate::run(args),
