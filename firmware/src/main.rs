@@ -2,60 +2,109 @@
 //!
 //! Streams imu-wire frames (see `docs/protocol.md`) over UART0, the ICDI virtual COM port:
 //! a config frame at start and every second, one data frame per MPU-9250 sample, a barometer
-//! frame ten times a second, and status frames for anything missing. All register-level logic is
-//! `imu_wire::board` (host-tested); this file only binds it to the HAL.
+//! frame ten times a second, and status frames for anything missing. The register-level logic is
+//! `imu_wire::board` (host-tested); this file binds it to the chip: the I2C0 driver (`i2c`), the
+//! UART ring (`uart`) and SysTick (`ticker`).
+//!
+//! Timing: the MPU-9250 writes its samples into its FIFO at its own clock; every 2 ms (SysTick)
+//! the firmware reads every whole sample in one burst and gives each the sensor's period measured
+//! against the DWT cycle counter (`imu_wire::board::Stream`), so dt does not depend on when the
+//! firmware got round to reading. Frames go into a RAM ring that the UART drains between and
+//! during I2C transfers: sending never holds up sampling.
 //!
 //! LEDs: green blinks once a second while streaming; blue lit while streaming without the
 //! magnetometer or the barometer; red blinks fast while the MPU-9250 does not answer (a status
-//! frame each second says why) and flashes once after an I2C error before the restart.
+//! frame each second says why) and is lit for 200 ms after a failure before the restart.
 #![no_std]
 #![no_main]
 
+mod i2c;
+mod ticker;
+mod uart;
+
 use panic_halt as _;
+
+use core::cell::RefCell;
 
 use cortex_m::peripheral::DWT;
 use cortex_m_rt::entry;
-use embedded_hal::blocking::delay::DelayMs;
-use embedded_hal::blocking::i2c::{Write as I2cWrite, WriteRead};
 use embedded_hal::digital::v2::OutputPin;
+use embedded_hal::serial::Write as SerialWrite;
 use tm4c123x_hal as hal;
 use tm4c123x_hal::prelude::*;
 
-use imu_wire::board::{Board, BoardSettings, Delay, DtClock, I2cBus, Schedule};
-use imu_wire::{Encoder, Status, StatusCode, MAX_FRAME};
+use imu_wire::board::{Batch, Board, BoardSettings, Cycles64, Delay, I2cBus, Schedule, Stream};
+use imu_wire::{BufferTooSmall, Encoder, Status, StatusCode, MAX_FRAME};
 
-/// UART0 baud rate, bit/s. 115200 carries 333 samples/s; 921600 (the ICDI bridge supports it)
-/// carries the MPU-9250's 1000 samples/s.
+use i2c::{I2cError, I2cMaster};
+use ticker::Ticker;
+use uart::UartTx;
+
+/// UART0 baud rate, bit/s: 115200 carries 333 samples/s; the `baud-921600` feature gives 921600
+/// (the ICDI bridge supports it), which carries the MPU-9250's 1000 samples/s.
+#[cfg(not(feature = "baud-921600"))]
 const BAUD: u32 = 115_200;
+#[cfg(feature = "baud-921600")]
+const BAUD: u32 = 921_600;
 /// Core clock, Hz (16 MHz crystal, PLL).
 const SYSCLK_HZ: u32 = 80_000_000;
 /// This firmware's version, sent in the config frame.
-const FIRMWARE_VERSION: [u8; 3] = [0, 1, 0];
-/// A stream stalls if no MPU-9250 sample is ready for this long, ms; the board is then restarted.
-const STALL_MS: u32 = 200;
+const FIRMWARE_VERSION: [u8; 3] = [0, 2, 0];
+/// Milliseconds between FIFO polls: 2 ms hold 0.7 samples at 333 Hz, 2 at 1 kHz (the FIFO holds
+/// 36).
+const POLL_MS: u32 = 2;
+/// Milliseconds between start attempts while the MPU-9250 does not answer (a status frame goes
+/// out every fifth attempt, once a second): a sensor that comes back streams within ~0.4 s.
+const RETRY_MS: u32 = 200;
 
-/// tm4c123x-hal's I2C0 as the bus `imu_wire::board` talks to.
-struct Bus<I>(I);
+/// I2C0 and the UART ring it pumps while it waits: the bus `imu_wire::board` talks to.
+struct Link<'a, S> {
+    i2c: I2cMaster,
+    tx: &'a RefCell<UartTx<S>>,
+}
 
-impl<I, E> I2cBus for Bus<I>
-where
-    I: I2cWrite<Error = E> + WriteRead<Error = E>,
-{
-    type Error = E;
-    fn write(&mut self, addr: u8, bytes: &[u8]) -> Result<(), E> {
-        self.0.write(addr, bytes)
+impl<S: SerialWrite<u8>> I2cBus for Link<'_, S> {
+    type Error = I2cError;
+    fn write(&mut self, addr: u8, bytes: &[u8]) -> Result<(), I2cError> {
+        let tx = self.tx;
+        self.i2c.transfer(addr, bytes, &mut [], &mut || pump(tx))
     }
-    fn write_read(&mut self, addr: u8, bytes: &[u8], buf: &mut [u8]) -> Result<(), E> {
-        self.0.write_read(addr, bytes, buf)
+    fn write_read(&mut self, addr: u8, bytes: &[u8], buf: &mut [u8]) -> Result<(), I2cError> {
+        let tx = self.tx;
+        self.i2c.transfer(addr, bytes, buf, &mut || pump(tx))
     }
 }
 
-/// SysTick delay as the delay `imu_wire::board` needs.
-struct Wait(hal::delay::Delay);
+fn pump<S: SerialWrite<u8>>(tx: &RefCell<UartTx<S>>) {
+    if let Ok(mut t) = tx.try_borrow_mut() {
+        t.pump();
+    }
+}
 
-impl Delay for Wait {
-    fn delay_ms(&mut self, ms: u32) {
-        DelayMs::<u32>::delay_ms(&mut self.0, ms);
+/// Encodes into a frame buffer and queues it whole.
+struct Sender<'a, S> {
+    enc: Encoder,
+    tx: &'a RefCell<UartTx<S>>,
+}
+
+impl<S: SerialWrite<u8>> Sender<'_, S> {
+    fn send(
+        &mut self,
+        encode: impl FnOnce(&mut Encoder, &mut [u8]) -> Result<usize, BufferTooSmall>,
+    ) {
+        let mut frame = [0u8; MAX_FRAME];
+        if let Ok(n) = encode(&mut self.enc, &mut frame) {
+            if let Ok(mut t) = self.tx.try_borrow_mut() {
+                t.send(&frame[..n]);
+            }
+        }
+    }
+    fn status(&mut self, s: &Status) {
+        self.send(|e, f| e.status(s, f));
+    }
+    /// Skips `n` sequence numbers: samples lost to a FIFO overflow show as a gap.
+    fn skip(&mut self, n: u16) {
+        self.enc = Encoder::with_seq(self.enc.next_seq().wrapping_add(n));
     }
 }
 
@@ -98,7 +147,7 @@ fn main() -> ! {
     );
     let clocks = sc.clock_setup.freeze();
 
-    // dt clock: the DWT cycle counter at the core clock.
+    // Sample clock: the DWT cycle counter at the core clock.
     cp.DCB.enable_trace();
     cp.DWT.enable_cycle_counter();
 
@@ -106,7 +155,7 @@ fn main() -> ! {
     let mut portb = p.GPIO_PORTB.split(&sc.power_control);
     let portf = p.GPIO_PORTF.split(&sc.power_control);
 
-    let mut uart = hal::serial::Serial::uart0(
+    let serial = hal::serial::Serial::uart0(
         p.UART0,
         porta
             .pa1
@@ -122,115 +171,134 @@ fn main() -> ! {
         &sc.power_control,
     );
 
-    let i2c = hal::i2c::I2c::i2c0(
-        p.I2C0,
-        (
-            portb
-                .pb2
-                .into_af_push_pull::<hal::gpio::AF3>(&mut portb.control),
-            portb
-                .pb3
-                .into_af_open_drain::<hal::gpio::AF3, hal::gpio::PullUp>(&mut portb.control),
-        ),
-        400_000u32.hz(),
-        &clocks,
+    // I2C0: clock on, reset, PB2 SCL (AF3 push-pull), PB3 SDA (AF3 open drain, pull-up).
+    hal::sysctl::control_power(
         &sc.power_control,
+        hal::sysctl::Domain::I2c0,
+        hal::sysctl::RunMode::Run,
+        hal::sysctl::PowerState::On,
     );
-    let mut bus = Bus(i2c);
-    let mut wait = Wait(hal::delay::Delay::new(cp.SYST, &clocks));
+    hal::sysctl::reset(&sc.power_control, hal::sysctl::Domain::I2c0);
+    let _scl = portb
+        .pb2
+        .into_af_push_pull::<hal::gpio::AF3>(&mut portb.control);
+    let _sda = portb
+        .pb3
+        .into_af_open_drain::<hal::gpio::AF3, hal::gpio::PullUp>(&mut portb.control);
+
+    let tx = RefCell::new(UartTx::new(serial));
+    let mut bus = Link {
+        i2c: I2cMaster::new(p.I2C0),
+        tx: &tx,
+    };
+    let mut wait = Ticker::new(cp.SYST, SYSCLK_HZ, &tx);
     let mut leds = Leds {
         red: portf.pf1.into_push_pull_output(),
         blue: portf.pf2.into_push_pull_output(),
         green: portf.pf3.into_push_pull_output(),
     };
-
-    let mut enc = Encoder::new();
-    let mut frame = [0u8; MAX_FRAME];
+    let mut out = Sender {
+        enc: Encoder::new(),
+        tx: &tx,
+    };
     let settings = BoardSettings::for_baud(BAUD, FIRMWARE_VERSION);
+    let mut cycles = Cycles64::new(DWT::cycle_count());
+    let mut batch = Batch::default();
+    let mut attempts = 0u32;
 
     loop {
         match Board::start(&mut bus, &mut wait, settings) {
             Err(status) => {
-                // Nothing to stream: report once a second and blink red, then try again.
-                if let Ok(n) = enc.status(&status, &mut frame) {
-                    uart.write_all(&frame[..n]);
+                // Nothing to stream: say so once a second, blink red, try again.
+                if attempts.is_multiple_of(1000 / RETRY_MS) {
+                    out.status(&status);
                 }
-                for i in 0..10 {
-                    leds.set(i % 2 == 0, false, false);
-                    wait.delay_ms(100);
-                }
-            }
-            Ok((mut board, warnings)) => {
-                let partial = warnings.iter().any(|w| w.is_some());
-                if !partial {
-                    let ok = Status::new(StatusCode::Ok, 0, board.mpu_addr(), board.sensors());
-                    if let Ok(n) = enc.status(&ok, &mut frame) {
-                        uart.write_all(&frame[..n]);
-                    }
-                }
-                let cfg = board.config();
-                let mut schedule = Schedule::new(cfg.sample_rate_hz);
-                let mut clock = DtClock::new(SYSCLK_HZ);
-                clock.tick(DWT::cycle_count());
-                let stopped: Status = 'stream: loop {
-                    let due = schedule.tick();
-                    if due.config {
-                        // Once a second: config and the start-up warnings.
-                        if let Ok(n) = enc.config(&cfg, &mut frame) {
-                            uart.write_all(&frame[..n]);
-                        }
-                        for w in warnings.iter().flatten() {
-                            if let Ok(n) = enc.status(w, &mut frame) {
-                                uart.write_all(&frame[..n]);
-                            }
-                        }
-                    }
-                    leds.set(false, partial, due.heartbeat);
-                    if due.baro {
-                        match board.read_baro(&mut bus) {
-                            Some(Ok(b)) => {
-                                if let Ok(n) = enc.baro(&b, &mut frame) {
-                                    uart.write_all(&frame[..n]);
-                                }
-                            }
-                            Some(Err(s)) => break 'stream s,
-                            None => {}
-                        }
-                    }
-                    // Wait for the next MPU-9250 sample (data-ready bit), with a stall timeout.
-                    let t0 = DWT::cycle_count();
-                    loop {
-                        match board.ready(&mut bus) {
-                            Ok(true) => break,
-                            Ok(false) => {}
-                            Err(s) => break 'stream s,
-                        }
-                        if DWT::cycle_count().wrapping_sub(t0) > STALL_MS * (SYSCLK_HZ / 1000) {
-                            break 'stream Status::new(
-                                StatusCode::I2cError,
-                                1,
-                                board.mpu_addr(),
-                                board.sensors(),
-                            );
-                        }
-                    }
-                    let dt_us = clock.tick(DWT::cycle_count());
-                    match board.read_sample(&mut bus, dt_us) {
-                        Ok(raw) => {
-                            if let Ok(n) = enc.data(&raw, &mut frame) {
-                                uart.write_all(&frame[..n]);
-                            }
-                        }
-                        Err(s) => break 'stream s,
-                    }
-                };
-                // An I2C failure mid-stream: say so, flash red, restart the sensors.
-                if let Ok(n) = enc.status(&stopped, &mut frame) {
-                    uart.write_all(&frame[..n]);
-                }
+                attempts = attempts.wrapping_add(1);
                 leds.set(true, false, false);
-                wait.delay_ms(200);
+                wait.delay_ms(RETRY_MS / 2);
+                leds.set(false, false, false);
+                wait.delay_ms(RETRY_MS / 2);
             }
+            Ok((board, warnings)) => {
+                attempts = 0;
+                let stopped = stream(
+                    &board,
+                    &warnings,
+                    &mut bus,
+                    &mut wait,
+                    &mut out,
+                    &mut leds,
+                    &mut cycles,
+                    &mut batch,
+                );
+                // A failure or a stall: say so, light red, restart the sensors.
+                out.status(&stopped);
+                leds.set(true, false, false);
+                wait.delay_ms(RETRY_MS);
+            }
+        }
+    }
+}
+
+/// Streams until an I2C failure or a stall; returns the status to report.
+#[allow(clippy::too_many_arguments)]
+fn stream<S: SerialWrite<u8>, R: OutputPin, B: OutputPin, G: OutputPin>(
+    board: &Board,
+    warnings: &[Option<Status>; 2],
+    bus: &mut Link<'_, S>,
+    wait: &mut Ticker<'_, S>,
+    out: &mut Sender<'_, S>,
+    leds: &mut Leds<R, B, G>,
+    cycles: &mut Cycles64,
+    batch: &mut Batch,
+) -> Status {
+    let partial = warnings.iter().any(|w| w.is_some());
+    let cfg = board.config();
+    let mut schedule = Schedule::new(cfg.sample_rate_hz);
+    let mut now = || cycles.extend(DWT::cycle_count());
+    let mut fifo = match Stream::start(board, bus, SYSCLK_HZ, &mut now) {
+        Ok(s) => s,
+        Err(s) => return s,
+    };
+    let mut announced = false;
+    loop {
+        wait.ticks(POLL_MS);
+        if let Err(s) = fifo.poll(bus, &mut now, batch) {
+            return s;
+        }
+        if batch.lost > 0 {
+            out.skip(batch.lost);
+        }
+        for raw in batch.samples() {
+            let due = schedule.tick();
+            if due.config {
+                // Once a second: config and the start-up warnings.
+                out.send(|e, f| e.config(&cfg, f));
+                for w in warnings.iter().flatten() {
+                    out.status(w);
+                }
+            }
+            if due.baro {
+                match board.read_baro(bus) {
+                    Ok(Some(b)) => out.send(|e, f| e.baro(&b, f)),
+                    Ok(None) => {}
+                    Err(s) => return s,
+                }
+            }
+            if !announced {
+                // "Streaming" only once a sample really streams.
+                if !partial {
+                    out.status(&Status::new(
+                        StatusCode::Ok,
+                        0,
+                        board.mpu_addr(),
+                        board.sensors(),
+                    ));
+                }
+                announced = true;
+            }
+            out.send(|e, f| e.data(raw, f));
+            leds.set(false, partial, due.heartbeat);
         }
     }
 }

@@ -128,11 +128,18 @@ pub fn init<B: I2cBus>(bus: &mut B) -> Result<(u8, Calibration), Status> {
     Err(Status::new(StatusCode::BaroNotFound, 0, ADDRESSES[0], 0))
 }
 
-/// Reads and compensates one measurement.
-pub fn read<B: I2cBus>(bus: &mut B, addr: u8, cal: &Calibration) -> Result<Baro, B::Error> {
+/// adc_P / adc_T of a measurement that has not happened: the data registers' reset value
+/// (0x80 0x00 0x00), also what a skipped measurement reads (datasheet 3.3.2 and 4.3.6-4.3.7).
+pub const ADC_NONE: i32 = 0x80000;
+
+/// Reads and compensates one measurement; `None` until the first one has completed (for ~40 ms
+/// after `init` the registers still hold [`ADC_NONE`], which would compensate to a wrong
+/// ~82 kPa).
+pub fn read<B: I2cBus>(bus: &mut B, addr: u8, cal: &Calibration) -> Result<Option<Baro>, B::Error> {
     let mut d = [0u8; 6];
     read_regs(bus, addr, DATA, &mut d)?;
-    Ok(cal.compensate(&d))
+    let (adc_p, adc_t) = parse_adc(&d);
+    Ok((adc_p != ADC_NONE && adc_t != ADC_NONE).then(|| cal.compensate(&d)))
 }
 
 #[cfg(test)]
@@ -189,6 +196,7 @@ mod tests {
         );
         let baro = c.compensate(&[0x65, 0x5A, 0xC0, 0x7E, 0xED, 0x00]);
         assert_eq!(baro.temp_centi_c, 2508);
+        assert_eq!(parse_adc(&[0x80, 0, 0, 0x80, 0, 0]), (ADC_NONE, ADC_NONE));
     }
 
     #[test]

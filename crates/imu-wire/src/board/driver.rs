@@ -135,10 +135,12 @@ impl Board {
         Status::new(StatusCode::I2cError, 0, addr, self.sensors())
     }
 
-    /// A barometer reading, `None` without a BMP280.
-    pub fn read_baro<B: I2cBus>(&self, bus: &mut B) -> Option<Result<Baro, Status>> {
-        let (addr, cal) = self.baro?;
-        Some(bmp280::read(bus, addr, &cal).map_err(|_| self.i2c_error(addr)))
+    /// A barometer reading: `Ok(None)` without a BMP280 or before its first measurement.
+    pub fn read_baro<B: I2cBus>(&self, bus: &mut B) -> Result<Option<Baro>, Status> {
+        let Some((addr, cal)) = self.baro else {
+            return Ok(None);
+        };
+        bmp280::read(bus, addr, &cal).map_err(|_| self.i2c_error(addr))
     }
 }
 
@@ -186,6 +188,9 @@ mod tests {
         assert!(board.has_mag());
         let baro = board.read_baro(&mut bus).unwrap().unwrap();
         assert_eq!(baro.temp_centi_c, 2508);
+        // before the first measurement the registers hold their reset value: no reading
+        bus.bmp.as_mut().unwrap().1[0xF7..0xFD].copy_from_slice(&[0x80, 0, 0, 0x80, 0, 0]);
+        assert_eq!(board.read_baro(&mut bus), Ok(None));
         assert!((baro.pressure_pa() - 100_653.27).abs() < 0.5);
     }
 
@@ -232,7 +237,7 @@ mod tests {
         );
         assert_eq!(w[0].unwrap().sensors, SENSOR_MPU9250);
         assert!(!board.has_mag());
-        assert!(board.read_baro(&mut bus).is_none());
+        assert_eq!(board.read_baro(&mut bus), Ok(None));
         assert_eq!(
             board.config(),
             Config {
@@ -251,7 +256,7 @@ mod tests {
         let mut bus = Sim::full(&clock);
         let (board, _) = Board::start(&mut bus, &mut SimDelay(&clock, 0), settings()).unwrap();
         bus.fail_after = Some(bus.transfers);
-        let e = board.read_baro(&mut bus).unwrap().unwrap_err();
+        let e = board.read_baro(&mut bus).unwrap_err();
         assert_eq!(
             (e.kind(), e.addr, e.sensors),
             (Some(StatusCode::I2cError), 0x77, 7)
