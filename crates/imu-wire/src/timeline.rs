@@ -68,7 +68,8 @@ impl Timeline {
             return None;
         };
         let dt = match si.dt_s {
-            Some(nominal_s) if raw.dt_nominal() => (nominal_s * 1e6).round() as u64,
+            // Rounded to the nearest us (no_std: no f64::round; the period is positive).
+            Some(nominal_s) if raw.dt_nominal() => (nominal_s * 1e6 + 0.5) as u64,
             _ => raw.dt_us as u64,
         };
         self.t_us += if self.samples == 0 { dt } else { dt.max(1) };
