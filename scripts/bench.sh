@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs imu-lab's benchmarks and prints their tables: calibrations, position filter and wire decoder, natively
 # and in wasm (headless Chromium), and the app's Live-screen frame time and release wasm sizes.
-# Usage: bash scripts/bench.sh [native|wasm|web|all]   (default all). Installs what is missing first.
+# and the firmware emulator's speed per scenario (emulated s per wall s).
+# Usage: bash scripts/bench.sh [native|wasm|web|firmware|all]   (default all). Installs what is missing first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export PATH="$HOME/.cargo/bin:$PATH"
@@ -43,4 +44,13 @@ if [ "$what" = web ] || [ "$what" = all ]; then
     step "web: Live screen frame time and wasm sizes"
     bash scripts/bench-web.sh
   fi
+fi
+
+if [ "$what" = firmware ] || [ "$what" = all ]; then
+  step "firmware emulator: emulated seconds per wall second, per scenario and I2C mode"
+  (cd firmware && cargo build -q --release)
+  if grep -q '^baud-921600' firmware/Cargo.toml; then
+    (cd firmware && cargo build -q --release --features baud-921600 --target-dir target/baud-921600)
+  fi
+  python3 firmware/emu/bench.py --seconds 2
 fi

@@ -37,6 +37,17 @@ done
 
 export PATH="$HOME/.cargo/bin:$PATH"
 
+# The firmware emulator (firmware/emu, run by crates/board-emu's tests): Unicorn's PyPI wheel.
+UNICORN_VERSION=2.1.4
+if [ "$want_firmware" = 1 ]; then
+  if ! command -v python3 >/dev/null; then
+    log "python3 is missing: install it (Debian: apt-get install python3 python3-pip) for the firmware emulator"
+  elif ! python3 -c "import sys, unicorn; sys.exit(unicorn.__version__ != '$UNICORN_VERSION')" 2>/dev/null; then
+    log "installing unicorn $UNICORN_VERSION (PyPI) for the firmware emulator"
+    python3 -m pip install --quiet "unicorn==$UNICORN_VERSION"
+  fi
+fi
+
 if ! wasm-bindgen --version 2>/dev/null | grep -q " $WASM_BINDGEN_VERSION\$"; then
   log "installing wasm-bindgen-cli $WASM_BINDGEN_VERSION"
   # Not --locked: one of its locked dependencies is missing from the registry.

@@ -8,6 +8,17 @@ bash scripts/setup.sh --all
 
 step() { printf '\n==== %s\n' "$*"; }
 
+if [ -f firmware/Cargo.toml ]; then
+  # crates/board-emu runs these ELFs in the emulator (firmware/emu) during the workspace tests.
+  step "firmware ELFs for the emulator (115200 baud, and 921600 baud / 1 kHz)"
+  (cd firmware && cargo build --release)
+  if grep -q '^baud-921600' firmware/Cargo.toml; then
+    (cd firmware && cargo build --release --features baud-921600 --target-dir target/baud-921600)
+  else
+    echo "firmware/Cargo.toml has no baud-921600 feature: the emulator's 'fast' scenario will fail"
+  fi
+fi
+
 step "native tests (workspace)"
 cargo test --workspace
 

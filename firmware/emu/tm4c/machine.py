@@ -39,6 +39,8 @@ PERIPH_BB, PERIPH_BB_SIZE = 0x4200_0000, 0x0200_0000
 PPB, PPB_SIZE = 0xE000_0000, 0x0010_0000
 
 MAX_JUMP_S = 100e-6
+TIME_WAIT_MIN_S = 1e-6
+TIME_WAIT_MAX_S = 20e-6
 POLL_WINDOW_CYCLES = 256
 
 
@@ -80,6 +82,9 @@ class Machine:
         self.cur_block = 0
         self.poll_seen = {}
         self.writes = 0
+        self.reads = 0
+        self.time_wait = None
+        self.time_wait_step = TIME_WAIT_MIN_S
         self.jumps = 0
         self.jumped_ticks = 0
         self.blocks = 0
@@ -193,6 +198,7 @@ class Machine:
         """Called on every register read: a re-read of an unchanged register in a tight loop
         jumps the clock to the next event."""
         c = self.clock
+        self.reads += 1
         seen = self.poll_seen.get(key)
         self.poll_seen[key] = (value, c.cycles, self.writes)
         if seen is None:
@@ -292,11 +298,41 @@ class Machine:
         self.uc.mem_write(SRAM + word, v.to_bytes(4, "little"))
 
     def _ppb_read(self, offset, size):
+        if self.scs.is_time_source(offset & ~3):
+            self._time_wait((self.cur_block, offset))
+            v = self.scs.read(offset & ~3) & 0xFFFFFFFF
+            return (v >> ((offset & 3) * 8)) & ((1 << (8 * size)) - 1)
         v = self.scs.read(offset & ~3) & 0xFFFFFFFF
         v = (v >> ((offset & 3) * 8)) & ((1 << (8 * size)) - 1)
-        if not self.scs.is_time_source(offset & ~3):
-            self._poll((self.cur_block, PPB + offset), v)
+        self._poll((self.cur_block, PPB + offset), v)
         return v
+
+    def _time_wait(self, key):
+        """A loop that only re-reads CYCCNT (or STCURRENT) from the same block, writing nothing
+        and reading no other register, waits for time: the clock advances in steps that double
+        from 1 us up to TIME_WAIT_MAX_S (never past the next event), so such a wait overshoots
+        its end by at most one step."""
+        c = self.clock
+        prev = self.time_wait
+        reads = self.reads
+        self.time_wait = (key, c.cycles, self.writes, reads)
+        if prev is None or prev[0] != key or prev[2] != self.writes or prev[3] != reads \
+                or c.cycles - prev[1] > POLL_WINDOW_CYCLES:
+            self.time_wait_step = TIME_WAIT_MIN_S
+            return
+        step = Clock.ticks_of(self.time_wait_step)
+        self.time_wait_step = min(2 * self.time_wait_step, TIME_WAIT_MAX_S)
+        target = c.ticks + step
+        e = self.next_event()
+        if e is not None and e < target:
+            target = e
+        target = min(target, self.next_stop)
+        if target > c.ticks:
+            before = c.ticks
+            c.jump_to(target)
+            self.time_wait = (key, c.cycles, self.writes, reads)
+            self.jumps += 1
+            self.jumped_ticks += c.ticks - before
 
     def _ppb_write(self, offset, size, value):
         self.writes += 1
