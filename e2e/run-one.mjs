@@ -1,5 +1,5 @@
 // Runs one area's end-to-end checks alone (for working on them): `node e2e/run-one.mjs position`
-// (calibrate, app, thesis or position) against the `trunk build --release` output in DIST (default ../dist).
+// (calibrate, app, thesis, position or state) against the `trunk build --release` output in DIST (default ../dist).
 // The full suite (e2e.mjs) is what the tests run.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -16,6 +16,7 @@ const modules = {
   app: ['./checks-app.mjs', 'runAppChecks'],
   thesis: ['./checks-thesis.mjs', 'runThesisChecks'],
   position: ['./checks-position.mjs', 'runPositionChecks'],
+  state: ['./checks-state.mjs', 'runStateChecks'],
 };
 if (!modules[area]) {
   console.log(`unknown area '${area}': use one of ${Object.keys(modules).join(', ')}`);

@@ -8,6 +8,7 @@
 use leptos::prelude::*;
 
 use crate::messages::Topic;
+use crate::screens::about::AboutPanel;
 use crate::screens::calibrate::CalibrateScreen;
 use crate::screens::library::{
     load_active_from_library, open_library, read_file_bytes, take_picked_file, LibraryScreen,
@@ -109,6 +110,38 @@ fn import_share_link(state: AppState) {
     }
 }
 
+/// A change of the simulated board's settings, held while the user confirms it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SimChange {
+    Motion(Motion),
+    Distortion(Distortion),
+}
+
+impl SimChange {
+    fn label(self) -> String {
+        match self {
+            SimChange::Motion(m) => format!("the motion \"{}\"", m.label()),
+            SimChange::Distortion(Distortion::None) => "ideal sensors".into(),
+            SimChange::Distortion(Distortion::Thesis) => "the thesis's sensor errors".into(),
+        }
+    }
+
+    /// The selector value of the setting now in force.
+    fn current(self, state: AppState) -> String {
+        match self {
+            SimChange::Motion(_) => state.motion.get_untracked().as_str().into(),
+            SimChange::Distortion(_) => state.distortion.get_untracked().as_str().into(),
+        }
+    }
+
+    fn apply(self, state: AppState) {
+        match self {
+            SimChange::Motion(m) => state.motion.set(m),
+            SimChange::Distortion(d) => state.distortion.set(d),
+        }
+    }
+}
+
 /// Source picker: simulated board (motion, distortion, rate), Web Serial (baud, connect), or a file.
 #[component]
 fn SourcePicker() -> impl IntoView {
@@ -132,6 +165,24 @@ fn SourcePicker() -> impl IntoView {
         }
     };
     let connect = move |_| source_glue::connect_serial(state, baud.get_untracked());
+    // A change of the simulated board restarts it, which stops a recording: while recording it is asked
+    // first (an arrow key on the selector must not end a recording at once).
+    let pending = RwSignal::new(None::<SimChange>);
+    let change_sim = move |ev: &web_sys::Event, c: SimChange| {
+        if state.recording_on.get_untracked() {
+            // Show the current setting again until the user confirms.
+            if let Some(sel) = ev
+                .target()
+                .and_then(|t| wasm_bindgen::JsCast::dyn_into::<web_sys::HtmlSelectElement>(t).ok())
+            {
+                sel.set_value(&c.current(state));
+            }
+            pending.set(Some(c));
+        } else {
+            pending.set(None);
+            c.apply(state);
+        }
+    };
     let on_file = move |ev: web_sys::Event| {
         let Some(file) = take_picked_file(&ev) else {
             return;
@@ -161,7 +212,7 @@ fn SourcePicker() -> impl IntoView {
                     <span class="source-options">
                         <label>" motion "
                             <select id="sim-motion" on:change=move |ev| {
-                                if let Some(m) = Motion::parse(&event_target_value(&ev)) { state.motion.set(m) }
+                                if let Some(m) = Motion::parse(&event_target_value(&ev)) { change_sim(&ev, SimChange::Motion(m)) }
                             }>
                                 {Motion::ALL.into_iter().map(|m| view! {
                                     <option value=m.as_str() selected=move || state.motion.get() == m>{m.label()}</option>
@@ -169,12 +220,23 @@ fn SourcePicker() -> impl IntoView {
                             </select>
                         </label>
                         <label>" distortion "
-                            <select id="sim-distortion" on:change=move |ev| state.distortion.set(
-                                if event_target_value(&ev) == "none" { Distortion::None } else { Distortion::Thesis })>
-                                <option value="thesis" selected=true>"thesis's sensor errors (6.3)"</option>
-                                <option value="none">"none (ideal sensors)"</option>
+                            <select id="sim-distortion" on:change=move |ev| change_sim(&ev, SimChange::Distortion(
+                                if event_target_value(&ev) == "none" { Distortion::None } else { Distortion::Thesis }))>
+                                <option value="thesis" selected=move || state.distortion.get() == Distortion::Thesis>"thesis's sensor errors (6.3)"</option>
+                                <option value="none" selected=move || state.distortion.get() == Distortion::None>"none (ideal sensors)"</option>
                             </select>
                         </label>
+                        {move || pending.get().map(|c| view! {
+                            <span class="confirm" id="sim-confirm" role="alert">
+                                {format!(" Switching the simulated board to {} stops the recording ({} samples). ",
+                                    c.label(), state.recording_len.get())}
+                                <button class="small" id="sim-confirm-switch" on:click=move |_| {
+                                    pending.set(None);
+                                    c.apply(state);
+                                }>"Switch and stop recording"</button>
+                                <button class="small" id="sim-confirm-keep" on:click=move |_| pending.set(None)>"Keep recording"</button>
+                            </span>
+                        })}
                         <span class="hint">{move || format!(" {} Hz", state.sim_rate_hz.get())}</span>
                     </span>
                 }.into_any(),
@@ -251,6 +313,9 @@ pub fn Messages() -> impl IntoView {
 pub fn App() -> impl IntoView {
     let state = AppState::new();
     provide_context(state);
+    // The screens' own state lives as long as the app (leaving a tab keeps its settings, results and jobs).
+    provide_context(crate::screens::position_state::PositionState::new());
+    provide_context(crate::screens::thesis_state::ThesisState::new());
     if let Some(m) = query_param("motion").and_then(|m| Motion::parse(&m)) {
         state.motion.set(m);
     }
@@ -264,6 +329,39 @@ pub fn App() -> impl IntoView {
         .and_then(|t| Tab::ALL.into_iter().find(|x| x.as_str() == t))
         .unwrap_or(Tab::Live);
     let (tab, set_tab) = signal(initial);
+    // A click on the tab already shown changes nothing (setting the same tab would rebuild its screen).
+    let show = move |t: Tab| {
+        if tab.get_untracked() != t {
+            set_tab.set(t);
+        }
+    };
+    // Arrow keys, Home and End move between the tabs (WAI-ARIA tabs pattern, automatic activation).
+    let tab_keys = move |ev: web_sys::KeyboardEvent| {
+        let i = Tab::ALL
+            .iter()
+            .position(|t| *t == tab.get_untracked())
+            .unwrap_or(0);
+        let n = Tab::ALL.len();
+        let next = match ev.key().as_str() {
+            "ArrowRight" => (i + 1) % n,
+            "ArrowLeft" => (i + n - 1) % n,
+            "Home" => 0,
+            "End" => n - 1,
+            _ => return,
+        };
+        ev.prevent_default();
+        let t = Tab::ALL[next];
+        show(t);
+        if let Some(el) = web_sys::window()
+            .and_then(|w| w.document())
+            .and_then(|d| d.get_element_by_id(&format!("tab-{}", t.as_str())))
+        {
+            use wasm_bindgen::JsCast;
+            if let Ok(el) = el.dyn_into::<web_sys::HtmlElement>() {
+                let _ = el.focus();
+            }
+        }
+    };
     state.start_frame_loop();
     import_share_link(state);
     listen_for_share_links(state);
@@ -282,20 +380,25 @@ pub fn App() -> impl IntoView {
     });
 
     view! {
+        <a class="skip-link" href="#screen">"Skip to the screen"</a>
         <header>
             <h1>"imu-lab"</h1>
+            <AboutPanel />
             <p class="tagline">"Calibrate a $9 IMU (MPU-9250 + AK8963) and track its position, in the browser."</p>
             <SourcePicker />
-            <nav class="tabs" aria-label="Screens">
+            <nav class="tabs" aria-label="Screens" role="tablist" on:keydown=tab_keys>
                 {Tab::ALL.into_iter().map(|t| view! {
                     <button id=format!("tab-{}", t.as_str()) class="tab" class:current=move || tab.get() == t
-                        aria-current=move || (tab.get() == t).then_some("page")
-                        on:click=move |_| set_tab.set(t)>{t.label()}</button>
+                        role="tab" aria-controls="screen"
+                        aria-selected=move || if tab.get() == t { "true" } else { "false" }
+                        tabindex=move || if tab.get() == t { "0" } else { "-1" }
+                        on:click=move |_| show(t)>{t.label()}</button>
                 }).collect_view()}
             </nav>
             <Messages />
         </header>
-        <main>
+        <main id="screen" role="tabpanel" tabindex="-1"
+            aria-labelledby=move || format!("tab-{}", tab.get().as_str())>
             {move || match tab.get() {
                 Tab::Live => view! { <LiveScreen /> }.into_any(),
                 Tab::Calibrate => view! { <CalibrateScreen /> }.into_any(),

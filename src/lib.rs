@@ -5,6 +5,7 @@
 pub mod app;
 pub mod messages;
 pub mod plot;
+pub mod provenance;
 pub mod screens;
 pub mod state;
 

@@ -14,6 +14,7 @@ use nalgebra::Vector3;
 
 use crate::messages::{MessageLog, Topic};
 use crate::plot::MinMaxBuffer;
+use crate::provenance::{decide, CalibrationUse};
 use crate::source::SerialState;
 
 /// Seconds of live data shown by the Live plots.
@@ -181,6 +182,18 @@ pub struct AppState {
     pub active_id: RwSignal<Option<String>>,
     /// The calibration being built on the Calibrate screen.
     pub draft: RwSignal<CalibrationSet>,
+    /// Which board the live source's data comes from (`provenance`): the simulated board with its
+    /// distortion, the firmware board its config frame names, or an imported file's source.
+    pub data_board: RwSignal<String>,
+    /// Which board `recording` was made on (or the imported file's source).
+    pub recording_board: RwSignal<String>,
+    /// The user's choice for the current data: `None` applies the active calibration only to data of its
+    /// own board (`provenance::decide`), `Some(true)` applies it anyway, `Some(false)` shows raw data.
+    /// Reset when the source or the recording's origin changes.
+    pub cal_choice: RwSignal<Option<bool>>,
+    /// Whether the stopped recording is kept somewhere else (exported, or imported from a file), so that
+    /// Record may replace it without asking.
+    pub recording_saved: RwSignal<bool>,
     /// Bumped when the library changed (save, import, rename, delete).
     pub library_version: RwSignal<u64>,
     /// What the simulated board does; changing it restarts the simulated source.
@@ -213,9 +226,13 @@ impl AppState {
             active_id: RwSignal::new(None),
             draft: RwSignal::new(CalibrationSet {
                 name: "my board".into(),
-                board: "TM4C123 + CJMCU-10DOF".into(),
+                board: String::new(),
                 ..Default::default()
             }),
+            data_board: RwSignal::new(String::new()),
+            recording_board: RwSignal::new(String::new()),
+            cal_choice: RwSignal::new(None),
+            recording_saved: RwSignal::new(true),
             library_version: RwSignal::new(0),
             motion: RwSignal::new(Motion::default()),
             distortion: RwSignal::new(Distortion::default()),
@@ -223,7 +240,55 @@ impl AppState {
         }
     }
 
+    /// What is done with the active calibration on the live source's data (tracks the signals it reads).
+    pub fn live_use(&self) -> CalibrationUse {
+        let board = self.data_board.get();
+        let choice = self.cal_choice.get();
+        self.active.with(|a| decide(a.as_ref(), &board, choice))
+    }
+
+    /// What is done with the active calibration on the recording (tracks the signals it reads).
+    pub fn recording_use(&self) -> CalibrationUse {
+        let board = self.recording_board.get();
+        let choice = self.cal_choice.get();
+        self.active.with(|a| decide(a.as_ref(), &board, choice))
+    }
+
+    /// The active calibration if it is applied to the recording (`recording_use`), read untracked.
+    pub fn recording_calibration(&self) -> Option<CalibrationSet> {
+        untrack(|| self.recording_use().apply)
+            .then(|| self.active.get_untracked())
+            .flatten()
+    }
+
+    /// Sets the user's choice (`cal_choice`); the live calibrated traces restart.
+    pub fn set_cal_choice(&self, choice: Option<bool>) {
+        self.live.update_value(|l| l.clear_calibrated());
+        self.cal_choice.set(choice);
+        self.dirty.set_value(true);
+    }
+
+    /// The live source now delivers data of `board`: a choice made for another board's data is forgotten.
+    pub fn set_data_board(&self, board: String) {
+        if self.data_board.get_untracked() != board {
+            self.live.update_value(|l| l.clear_calibrated());
+            self.data_board.set(board.clone());
+            if self.cal_choice.get_untracked().is_some() {
+                self.cal_choice.set(None);
+            }
+        }
+        // A recording in progress (or not started yet) is the live board's.
+        if self.recording_on.get_untracked() || self.recording.with_value(|r| r.is_empty()) {
+            if self.recording_board.get_untracked() != board {
+                self.recording_board.set(board);
+            }
+        }
+    }
+
     fn models(&self) -> [Option<SensorModel>; 3] {
+        if !untrack(|| self.live_use().apply) {
+            return [None, None, None];
+        }
         self.active.with_untracked(|a| match a {
             Some(c) => [
                 c.accelerometer.as_ref().map(|s| s.model),
@@ -271,10 +336,13 @@ impl AppState {
         self.dirty.set_value(true);
     }
 
-    /// Starts a new recording (the previous one is discarded).
+    /// Starts a new recording (the previous one is discarded: the Live screen asks first when it was
+    /// neither exported nor imported, `recording_saved`).
     pub fn start_recording(&self) {
         self.clear_messages(Topic::Recording);
         self.recording.set_value(Recording::default());
+        self.recording_board.set(self.data_board.get_untracked());
+        self.recording_saved.set(false);
         self.truth.set_value(None);
         self.recording_len.set(0);
         self.recording_id.update(|v| *v += 1);
@@ -292,8 +360,12 @@ impl AppState {
         &self,
         rec: Recording,
         truth: Option<imu_core::navigation::ground_truth::GroundTruth>,
+        board: String,
     ) {
         self.recording_on.set(false);
+        self.recording_saved.set(true);
+        self.recording_board.set(board.clone());
+        self.set_data_board(board);
         self.recording_len.set(rec.len());
         self.recording.set_value(rec);
         self.truth.set_value(truth);

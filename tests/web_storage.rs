@@ -44,12 +44,8 @@ fn local_storage_round_trip_survives_a_new_page() {
     let entries = again.entries().unwrap();
     assert_eq!(entries.len(), 1);
     assert_eq!(entries[0].name, "desk, tumbled");
-    assert_eq!(
-        entries[0].date.len(),
-        "2026-12-12T23:00:00.000Z".len(),
-        "{}",
-        entries[0].date
-    );
+    // Dated by the calibration itself (sample_set's sensors), not by when it was saved here.
+    assert_eq!(entries[0].date, "2026-12-12T22:00:00Z");
     let (entry, set) = again.active().unwrap().unwrap();
     assert_eq!(entry.id, id);
     let mag = set.magnetometer.unwrap();

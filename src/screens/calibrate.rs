@@ -209,7 +209,12 @@ fn solve(state: AppState, methods: &[Method]) {
                         && (method == Method::Improved || first)
                     {
                         let cal = solved.outcome.calibration.clone();
-                        state.draft.try_update(|d| d.set(cal));
+                        // The calibration belongs to the board its recordings came from (`provenance`).
+                        let board = state.recording_board.try_get_untracked().unwrap_or_default();
+                        state.draft.try_update(|d| {
+                            d.set(cal);
+                            d.board = board;
+                        });
                     }
                     (Slot::Solved(solved), summary)
                 }
@@ -251,7 +256,11 @@ fn use_result(state: AppState, kind: SensorKind, m: Method) {
     });
     if let Some(o) = solved {
         let cal = o.outcome.calibration.clone();
-        state.draft.update(|d| d.set(cal));
+        let board = state.recording_board.get_untracked();
+        state.draft.update(|d| {
+            d.set(cal);
+            d.board = board;
+        });
         cs.notice.set(Some(format!(
             "the {} {} result is in the calibration to save",
             m.as_str(),
@@ -817,7 +826,7 @@ pub fn CalibrateScreen() -> impl IntoView {
                                 if parts.is_empty() { "nothing yet".to_string() } else { parts.join(", ") }
                             }}</p>
                         <label>"Name "<input id="save-name" prop:value=save_name on:input=move |ev| save_name.set(event_target_value(&ev)) /></label>
-                        <label>"Board "<input prop:value=move || state.draft.get().board on:input=move |ev| { let b = event_target_value(&ev); state.draft.update(|d| d.board = b) } /></label>
+                        <p id="save-board">"Board (where its recordings came from; the calibration is applied by default only to this board's data): "<b>{move || state.draft.get().board}</b></p>
                         <button id="save-calibration" on:click=save>"Save to the library"</button>
                     </div>
                 }.into_any(),

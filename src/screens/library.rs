@@ -42,43 +42,21 @@ pub fn load_active_from_library() -> Result<(), LibraryError> {
     Ok(())
 }
 
-/// The quality numbers of an entry, short ("magnetometer.fit_error_pct 0.8").
-fn quality_summary(e: &LibraryEntry) -> String {
-    if e.quality.is_empty() {
-        return "-".into();
-    }
+/// The quality figures of an entry, one readable line each with its unit (`quality_labels`).
+fn quality_lines(e: &LibraryEntry) -> Vec<String> {
     e.quality
         .iter()
-        .take(4)
-        .map(|(k, v)| {
-            format!(
-                "{} {}",
-                k.replace("magnetometer.", "mag ")
-                    .replace("gyrometer.", "gyr ")
-                    .replace("accelerometer.", "acc "),
-                fmt_num(*v)
-            )
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
+        .map(|(k, v)| super::quality_labels::line(k, *v))
+        .collect()
 }
 
-fn fmt_num(v: f64) -> String {
-    if v.abs() >= 100.0 {
-        format!("{v:.0}")
-    } else if v.abs() >= 1.0 {
-        format!("{v:.2}")
-    } else {
-        format!("{v:.4}")
-    }
-}
-
-/// The date part of an ISO 8601 date-time ("2026-12-12T22:40:00.000Z" -> "2026-12-12 22:40 UTC").
-fn short_date(iso: &str) -> String {
-    match (iso.get(..10), iso.get(11..16)) {
-        (Some(d), Some(t)) if iso.ends_with('Z') => format!("{d} {t} UTC"),
-        _ => iso.to_string(),
-    }
+/// The calibration's own date (its newest sensor's), else the date it was saved here.
+fn entry_date(e: &LibraryEntry) -> String {
+    imu_core::calibration::calibration_file::from_json(&e.calibration)
+        .ok()
+        .map(|c| crate::provenance::calibration_date(&c))
+        .filter(|d| !d.is_empty())
+        .unwrap_or_else(|| crate::provenance::short_date(&e.date))
 }
 
 /// Puts `text` on the clipboard (`navigator.clipboard.writeText`); the sentence says why not.
@@ -187,7 +165,8 @@ pub fn LibraryScreen() -> impl IntoView {
         };
         let save_name = {
             let id = id.clone();
-            move |_| match open_library().and_then(|mut l| l.rename(&id, &new_name.get_untracked()))
+            move |_: ()| match open_library()
+                .and_then(|mut l| l.rename(&id, &new_name.get_untracked()))
             {
                 Ok(()) => {
                     set_renaming.set(false);
@@ -248,9 +227,17 @@ pub fn LibraryScreen() -> impl IntoView {
                         view! {
                             <span class="rename-box">
                                 <input class="rename" aria-label=format!("New name for \"{n}\"") prop:value=new_name
-                                    on:input=move |ev| set_new_name.set(event_target_value(&ev)) />
+                                    on:input=move |ev| set_new_name.set(event_target_value(&ev))
+                                    on:keydown={
+                                        let save = save_name.clone();
+                                        move |ev: web_sys::KeyboardEvent| match ev.key().as_str() {
+                                            "Enter" => { ev.prevent_default(); save(()) }
+                                            "Escape" => set_renaming.set(false),
+                                            _ => {}
+                                        }
+                                    } />
                                 <button class="small" aria-label=format!("Save the new name of \"{n}\"")
-                                    on:click=save_name.clone()>"Save"</button>
+                                    on:click={ let save = save_name.clone(); move |_| save(()) }>"Save"</button>
                                 <button class="small" aria-label=format!("Cancel renaming \"{n}\"")
                                     on:click=move |_| set_renaming.set(false)>"Cancel"</button>
                             </span>
@@ -259,11 +246,18 @@ pub fn LibraryScreen() -> impl IntoView {
                         view! { <span>{name.clone()}</span> }.into_any()
                     }}
                 </td>
-                <td data-label="Date">{short_date(&e.date)}</td>
+                <td data-label="Date" class="date">{entry_date(&e)}</td>
                 <td data-label="Board">{e.board.clone()}</td>
                 <td data-label="Method">{e.method.clone()}</td>
                 <td data-label="Sensors">{e.sensors.join(", ")}</td>
-                <td class="quality" data-label="Quality">{quality_summary(&e)}</td>
+                <td class="quality" data-label="Quality">{
+                    let lines = quality_lines(&e);
+                    if lines.is_empty() {
+                        view! { <span>"-"</span> }.into_any()
+                    } else {
+                        view! { <ul class="quality-list">{lines.into_iter().map(|l| view! { <li>{l}</li> }).collect_view()}</ul> }.into_any()
+                    }
+                }</td>
                 <td class="actions">
                     <button class="small" aria-label=format!("Rename \"{n}\"") on:click=move |_| set_renaming.set(true)>"Rename"</button>
                     <button class="small export" aria-label=format!("Export \"{n}\" as a .json file") on:click=export>"Export .json"</button>
@@ -335,6 +329,18 @@ pub fn LibraryScreen() -> impl IntoView {
                     <p class="empty">"No calibration saved yet: run one on the Calibrate screen, or import a file."</p>
                 }.into_any(),
                 Ok(list) => view! {
+                    <p class="library-none">
+                        <label>
+                            <input type="radio" name="active-cal" id="library-none"
+                                prop:checked=move || state.active_id.get().is_none()
+                                on:click=move |_| match open_library().and_then(|mut l| l.set_active(None)) {
+                                    Ok(()) => changed("no calibration is applied: every screen shows raw data".into()),
+                                    Err(e) => fail(e),
+                                } />
+                            " none (raw data)"
+                        </label>
+                        <span class="hint">" A selected calibration is applied by default only to data from the board it was made on."</span>
+                    </p>
                     <table class="library-table">
                         <thead><tr>
                             <th>"Active"</th><th>"Name"</th><th>"Date"</th><th>"Board"</th><th>"Method"</th>

@@ -45,7 +45,8 @@ fn live_plot3(
     )));
     Effect::new(move |_| {
         state.frame.track();
-        let calibrated = state.active.with(|a| a.is_some());
+        // Calibrated traces only where the calibration is applied (its own board, or ticked on).
+        let calibrated = state.live_use().apply;
         let Some(canvas) = node.get() else { return };
         let result = state.live.with_value(|l| {
             let (raw, cal) = raw_and_cal(l, c);
@@ -140,23 +141,65 @@ pub fn LiveScreen() -> impl IntoView {
     });
 
     let link = state.link;
+    // Record over a stopped recording that was neither exported nor imported asks first.
+    let confirm_replace = RwSignal::new(false);
     let record = move |_| {
         if state.recording_on.get_untracked() {
             state.stop_recording();
+        } else if !state.recording_saved.get_untracked()
+            && state.recording.with_value(|r| !r.is_empty())
+        {
+            confirm_replace.set(true);
         } else {
             state.start_recording();
         }
     };
     let (export_error, set_export_error) = signal(None::<String>);
+    // Export raw or calibrated: by default as the recording is shown (`AppState::recording_use`).
+    let export_choice = RwSignal::new(None::<bool>);
+    let export_calibrated = move || {
+        state.active.with(|a| a.is_some())
+            && export_choice
+                .get()
+                .unwrap_or_else(|| state.recording_use().apply)
+    };
     let export_csv = move |_| {
+        let cal = if untrack(export_calibrated) {
+            state.active.get_untracked()
+        } else {
+            None
+        };
+        let info = crate::source::file::ExportInfo {
+            source: state.recording_board.get_untracked(),
+            calibration: cal
+                .as_ref()
+                .map(crate::provenance::calibrated_label)
+                .unwrap_or_else(|| "raw".into()),
+            exported_utc: String::from(js_sys::Date::new_0().to_iso_string()),
+        };
         let file = state.recording.with_value(|r| {
-            (!r.is_empty()).then(|| crate::source::file::export_csv(r, "imu-lab-recording"))
+            (!r.is_empty()).then(|| match &cal {
+                Some(c) => crate::source::file::export_csv(&c.apply(r), &info),
+                None => crate::source::file::export_csv(r, &info),
+            })
         });
         match file {
             None => set_export_error.set(Some(
                 "the recording is empty: press Record first, or import a file".into(),
             )),
-            Some(f) => set_export_error.set(crate::source::file::download(&f).err()),
+            Some(f) => match crate::source::file::download(&f) {
+                Ok(()) => {
+                    set_export_error.set(None);
+                    if !state.recording_on.get_untracked() {
+                        state.recording_saved.set(true);
+                    }
+                    state.message_about(
+                        crate::messages::Topic::Recording,
+                        format!("exported {} ({})", f.file_name, info.calibration),
+                    );
+                }
+                Err(e) => set_export_error.set(Some(e)),
+            },
         }
     };
     let rec_seconds = move || {
@@ -178,11 +221,23 @@ pub fn LiveScreen() -> impl IntoView {
                 <span class="stat" class:bad=move || { link.get().dropped > 0 }>"dropped "<b>{move || link.get().dropped}</b></span>
                 <span class="stat" class:bad=move || { link.get().crc_errors > 0 }>"CRC errors "<b>{move || link.get().crc_errors}</b></span>
                 <span class="stat" class:bad=move || { link.get().resyncs > 0 }>"resyncs "<b>{move || link.get().resyncs}</b></span>
-                <span class="stat">{move || if state.connected.get() { "streaming" } else { "not connected" }}</span>
-                <span class="stat calibration">{move || match state.active.get() {
-                    Some(c) => format!("calibration applied: {}", c.name),
-                    None => "raw data (no calibration selected in the Library)".to_string(),
+                <span class="stat" id="live-link-state" class:bad=move || state.connected.get() && link.get().frames == 0>{move || match (state.connected.get(), link.get().frames) {
+                    (false, _) => "not connected",
+                    // Connected, but not one sample: the board's message (above) says why.
+                    (true, 0) => "no samples yet",
+                    (true, _) => "streaming",
                 }}</span>
+                <span class="stat calibration" id="live-calibration">{move || {
+                    let u = state.live_use();
+                    if u.why.is_empty() { "raw data (no calibration selected in the Library)".to_string() } else { format!("{}: {}", u.label, u.why) }
+                }}</span>
+                {move || state.active.get().map(|c| view! {
+                    <label class="stat">
+                        <input id="live-apply-cal" type="checkbox" prop:checked=move || state.live_use().apply
+                            on:change=move |ev| state.set_cal_choice(Some(event_target_checked(&ev))) />
+                        {format!(" apply the calibration \"{}\"", c.name)}
+                    </label>
+                })}
             </div>
             <div class="toolbar">
                 <button id="record" class:recording=move || state.recording_on.get() on:click=record>
@@ -191,9 +246,35 @@ pub fn LiveScreen() -> impl IntoView {
                 <span class="recording-info" id="recording-info">
                     {move || format!("recording: {} samples, {:.1} s", state.recording_len.get(), rec_seconds())}
                 </span>
-                <button on:click=export_csv>"Export recording (.csv)"</button>
-                {move || export_error.get().map(|e| view! { <span class="error">{e}</span> })}
+                <button id="export-recording" on:click=export_csv>"Export recording (.csv)"</button>
+                {move || state.active.get().map(|c| view! {
+                    <label>" as "
+                        <select id="export-kind" prop:value=move || if export_calibrated() { "calibrated" } else { "raw" }
+                            on:change=move |ev| export_choice.set(Some(event_target_value(&ev) == "calibrated"))>
+                            <option value="raw" selected=move || !export_calibrated()>"raw data"</option>
+                            <option value="calibrated" selected=export_calibrated>{format!("calibrated with {}", c.name)}</option>
+                        </select>
+                    </label>
+                })}
+                {move || export_error.get().map(|e| view! { <span class="error" role="alert">{e}</span> })}
             </div>
+            {move || (confirm_replace.get() && !state.recording_saved.get()).then(|| {
+                let (n, secs) = state.recording.with_value(|r| (r.len(), match (r.t_s.first(), r.t_s.last()) {
+                    (Some(a), Some(b)) => b - a,
+                    _ => 0.0,
+                }));
+                view! {
+                    <p class="confirm" id="record-confirm" role="alert">
+                        {format!("The last recording ({n} samples, {secs:.1} s) was not exported. Record a new one over it? ")}
+                        <button id="record-confirm-export" class="small" on:click=move |ev| { export_csv(ev); }>"Export it first"</button>
+                        <button id="record-confirm-replace" class="small danger" on:click=move |_| {
+                            confirm_replace.set(false);
+                            state.start_recording();
+                        }>"Discard it and record"</button>
+                        <button id="record-confirm-cancel" class="small" on:click=move |_| confirm_replace.set(false)>"Cancel"</button>
+                    </p>
+                }
+            })}
             {move || plot_error.get().map(|e| view! { <p class="error">{e}</p> })}
             <div class="plots">
                 <PlotCanvas id="live-acc" node_ref=acc />

@@ -2,6 +2,8 @@
 //! sources. `dead_reckoning`, `calibrate_jobs`, `calibrate_state` and `position_jobs` are plain numerics, job
 //! building and state (tested natively); the rest needs a browser.
 
+#[cfg(target_arch = "wasm32")]
+pub mod about;
 pub mod dead_reckoning;
 
 #[cfg(target_arch = "wasm32")]
@@ -15,9 +17,14 @@ pub mod live;
 #[cfg(target_arch = "wasm32")]
 pub mod position;
 pub mod position_jobs;
+pub mod quality_labels;
+#[cfg(target_arch = "wasm32")]
+pub mod position_state;
 #[cfg(target_arch = "wasm32")]
 pub mod shared_worker;
 #[cfg(target_arch = "wasm32")]
 pub mod source_glue;
 #[cfg(target_arch = "wasm32")]
 pub mod thesis;
+#[cfg(target_arch = "wasm32")]
+pub mod thesis_state;

@@ -11,13 +11,12 @@ use leptos::html::Canvas;
 use leptos::prelude::*;
 use nalgebra::Vector3;
 
-use imu_core::navigation::ground_truth::TruthComparison;
 use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
 
 use super::position_jobs::{
     parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
 };
-use super::shared_worker::ScreenJob;
+use super::position_state::{algo_label, use_position_state, Computed};
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
 use crate::worker::client::measured;
@@ -29,31 +28,32 @@ fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
 #[component]
 pub fn PositionScreen() -> impl IntoView {
     let state = use_app_state();
-    let (use_cal, set_use_cal) = signal(true);
-    let (algo, set_algo) = signal(Algo::Zupt);
-    // "auto" (chosen from the recording by `motion_mode::choose_mode`), "foot" or "hand".
-    let (mode, set_mode) = signal(String::from("auto"));
-    let (mode_reason, set_mode_reason) = signal(None::<String>);
-    let (result, set_result) = signal(None::<Result<Arc<PositionResult>, String>>);
-    // The stance threshold box: empty chooses it from the recording.
-    let threshold_text = RwSignal::new(String::new());
-    // The track against the file's ground truth (PyShoe trials), scored as its source scores.
-    let truth = RwSignal::new(None::<Result<Arc<TruthComparison>, String>>);
+    // Settings, result and the running job live in the app (`position_state`): they outlive the screen.
+    let ps = use_position_state();
+    let (algo, mode, mode_reason, result, threshold_text, truth, job) = (
+        ps.algo,
+        ps.mode,
+        ps.mode_reason,
+        ps.result,
+        ps.threshold_text,
+        ps.truth,
+        ps.job,
+    );
+    let set_result = move |r| result.set(r);
     // Sets the result and, where the recording's file carried ground truth, compares the track with it.
     let finish = move |r: Result<PositionResult, String>| {
         let cmp = r.as_ref().ok().and_then(|d| {
-            state.truth.with_value(|t| {
+            state.truth.try_with_value(|t| {
                 t.as_ref().map(|t| {
                     t.compare(&d.position_m)
                         .map(Arc::new)
                         .map_err(|e| e.to_string())
                 })
-            })
+            })?
         });
-        truth.set(cmp);
-        set_result.set(Some(r.map(Arc::new)));
+        let _ = truth.try_set(cmp);
+        let _ = result.try_set(Some(r.map(Arc::new)));
     };
-    let job = ScreenJob::default();
     let acc = NodeRef::<Canvas>::new();
     let vel = NodeRef::<Canvas>::new();
     let pos = NodeRef::<Canvas>::new();
@@ -62,12 +62,14 @@ pub fn PositionScreen() -> impl IntoView {
     // The thesis pipeline and the ZUPT filter run in the worker (a filter pass over 20k samples would
     // freeze the page); the plain double integration is a single cheap loop and runs here.
     let compute = move |_| {
-        let cal = if use_cal.get_untracked() {
-            state.active.get_untracked()
-        } else {
-            None
-        };
+        // The calibration is applied only where it belongs, or where the user ticked it on (`provenance`).
+        let cal = state.recording_calibration();
         let a = algo.get_untracked();
+        ps.computed.set(Some(Computed {
+            method: algo_label(a),
+            calibration: untrack(|| state.recording_use().label),
+            recording_id: state.recording_id.get_untracked(),
+        }));
         let Some(method) = a.track_method() else {
             let r = state
                 .recording
@@ -79,24 +81,24 @@ pub fn PositionScreen() -> impl IntoView {
             Ok(t) => t,
             Err(e) => {
                 truth.set(None);
-                set_result.set(Some(Err(e)));
+                set_result(Some(Err(e)));
                 return;
             }
         };
         let m = mode.get_untracked();
         let hand_held = match m.as_str() {
             "foot" => {
-                set_mode_reason.set(Some("foot-mounted: chosen by the user".into()));
+                mode_reason.set(Some("foot-mounted: chosen by the user".into()));
                 false
             }
             "hand" => {
-                set_mode_reason.set(Some("moved by hand on a table: chosen by the user".into()));
+                mode_reason.set(Some("moved by hand on a table: chosen by the user".into()));
                 true
             }
             _ => {
                 let c = state.recording.with_value(choose_mode);
                 let hand = c.as_ref().is_none_or(|c| c.mode == MotionMode::HandHeld);
-                set_mode_reason.set(c.map(|c| format!("auto: {}", c.reason)));
+                mode_reason.set(c.map(|c| format!("auto: {}", c.reason)));
                 hand
             }
         };
@@ -108,15 +110,11 @@ pub fn PositionScreen() -> impl IntoView {
         let track = match track {
             Ok(j) => j,
             Err(e) => {
-                set_result.set(Some(Err(e)));
+                set_result(Some(Err(e)));
                 return;
             }
         };
-        let label = match a {
-            Algo::Thesis => "thesis pipeline",
-            _ => "ZUPT filter",
-        };
-        job.start(track, Some(label), move |r| {
+        job.start(track, Some(algo_label(a)), move |r| {
             let r = r.and_then(track_result);
             finish(r);
         });
@@ -207,6 +205,11 @@ pub fn PositionScreen() -> impl IntoView {
                         <tr><td>"end to start"</td><td>{format!("{:.3} m", d.end_to_start_m)}</td></tr>
                         <tr><td>"end position x, y, z"</td><td>{format!("{:.3}, {:.3}, {:.3} m", end.x, end.y, end.z)}</td></tr>
                     </table>
+                    <p class="hint" id="position-computed">{move || ps.computed.get().map(|c| {
+                        let stale = c.recording_id != state.recording_id.get();
+                        format!("computed with the {}, data {}{}", c.method, c.calibration,
+                            if stale { "; on an earlier recording: press Compute to track the current one" } else { "" })
+                    })}</p>
                     <p class="hint" id="position-summary-line">{d.summary.clone()}</p>
                     {d.threshold_reason.clone().map(|r| view! { <p class="hint" id="position-threshold-reason">{format!("stance threshold: {r}")}</p> })}
                     {move || truth.get().map(|t| match t {
@@ -230,17 +233,20 @@ pub fn PositionScreen() -> impl IntoView {
             <div class="toolbar">
                 <span>{move || { state.recording_len.track(); state.recording_version.track(); format!("recording: {} samples", state.recording.with_value(|r| r.len())) }}</span>
                 <label>"method "
-                    <select id="position-method" on:change=move |ev| set_algo.set(Algo::parse(&event_target_value(&ev)))>
-                        <option value="zupt" selected=true>"ZUPT filter (improved)"</option>
-                        <option value="thesis">"thesis pipeline"</option>
-                        <option value="plain">"plain double integration"</option>
+                    <select id="position-method" prop:value=move || algo.get().as_str()
+                        on:change=move |ev| algo.set(Algo::parse(&event_target_value(&ev)))>
+                        {[Algo::Zupt, Algo::Thesis, Algo::Plain].into_iter().map(|a| view! {
+                            <option value=a.as_str() selected=move || algo.get() == a>{algo_label(a)}</option>
+                        }).collect_view()}
                     </select>
                 </label>
                 <label>"mounting "
-                    <select id="position-mode" on:change=move |ev| set_mode.set(event_target_value(&ev))>
-                        <option value="auto" selected=true>"auto (from the recording)"</option>
-                        <option value="foot">"foot-mounted"</option>
-                        <option value="hand">"moved by hand on a table"</option>
+                    <select id="position-mode" prop:value=move || mode.get()
+                        on:change=move |ev| mode.set(event_target_value(&ev))>
+                        {[("auto", "auto (from the recording)"), ("foot", "foot-mounted"), ("hand", "moved by hand on a table")]
+                            .into_iter().map(|(v, l)| view! {
+                                <option value=v selected=move || mode.get() == v>{l}</option>
+                            }).collect_view()}
                     </select>
                 </label>
                 <label>"stance threshold "
@@ -250,13 +256,20 @@ pub fn PositionScreen() -> impl IntoView {
                         on:change=move |ev| threshold_text.set(event_target_value(&ev)) />
                 </label>
                 <span class="visually-hidden" id="position-threshold-help">"empty: chosen from the recording; a number such as 2.5e5 overrides it"</span>
-                <label>
-                    <input type="checkbox" prop:checked=use_cal on:change=move |ev| set_use_cal.set(event_target_checked(&ev)) />
-                    " apply the active calibration"
-                </label>
+                {move || state.active.get().map(|c| view! {
+                    <label>
+                        <input id="position-apply-cal" type="checkbox" prop:checked=move || state.recording_use().apply
+                            on:change=move |ev| state.set_cal_choice(Some(event_target_checked(&ev))) />
+                        {format!(" apply the calibration \"{}\"", c.name)}
+                    </label>
+                })}
                 <button id="position-compute" disabled=move || job.running.get() on:click=compute>"Compute"</button>
-                {job.progress_view("position", move |e| set_result.set(Some(Err(e))))}
+                {job.progress_view("position", move |e| set_result(Some(Err(e))))}
             </div>
+            <p class="hint calibration-use" id="position-calibration">{move || {
+                let u = state.recording_use();
+                if u.why.is_empty() { "data: raw (no calibration selected in the Library)".to_string() } else { format!("data: {}: {}", u.label, u.why) }
+            }}</p>
             {move || mode_reason.get().map(|r| view! { <p class="hint" id="position-mode-reason">{r}</p> })}
             {summary}
             <div class="plots">

@@ -159,6 +159,7 @@ pub fn start_simulated(state: AppState) {
             let running = run_simulated(board, link, handler(state));
             RUNNING.with(|r| *r.borrow_mut() = Some((SourceKind::Simulated, running)));
             state.connected.set(true);
+            state.set_data_board(crate::provenance::simulated_board(settings.distortion));
             state.source_name.set(format!(
                 "simulated board: {}, {} Hz",
                 motion.label(),
@@ -211,6 +212,7 @@ pub fn connect_serial(state: AppState, baud: u32) {
                 let running = run_serial(conn, link, handler(state));
                 RUNNING.with(|r| *r.borrow_mut() = Some((SourceKind::Serial, running)));
                 state.connected.set(true);
+                state.set_data_board(crate::provenance::SERIAL_UNIDENTIFIED.to_string());
                 state
                     .serial
                     .set(SerialState::Connected { baud, config: None });
@@ -245,6 +247,8 @@ pub fn on_event(state: AppState, ev: SourceEvent) {
         SourceEvent::Config(c) => {
             // The config sentence shows beside Connect (a simulated board's is in the header already).
             if let SerialState::Connected { baud, config } = state.serial.get_untracked() {
+                // The config frame identifies the board (firmware, sensors, ASA): calibrations are matched to it.
+                state.set_data_board(crate::provenance::serial_board(&c));
                 let sentence = c.to_string();
                 if config.as_deref() != Some(sentence.as_str()) {
                     state.serial.set(SerialState::Connected {
@@ -294,16 +298,20 @@ pub fn import_recording(state: AppState, file_name: &str, bytes: &[u8]) -> Resul
         .filter_map(|i| imported.recording.sample(i))
         .collect();
     stop(state, &format!("the file {file_name}"));
+    // The notices of an earlier file are about that file.
+    state.clear_messages(Topic::Source);
     state.live.update_value(|l| l.clear());
     state.reset_link();
+    let board = crate::provenance::file_source(imported.format, bytes);
+    state.set_data_board(board.clone());
     state.ingest_live_only(&samples);
-    state.set_recording(imported.recording, imported.truth);
+    state.set_recording(imported.recording, imported.truth, board);
     state.source_name.set(format!(
         "file: {file_name} ({}, {n} samples)",
         imported.format.name()
     ));
     for note in imported.notes {
-        state.message(note);
+        state.message_about(Topic::Source, note);
     }
     Ok(())
 }

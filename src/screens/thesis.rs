@@ -7,11 +7,11 @@
 
 use std::sync::Arc;
 
-use imu_core::simulation::thesis_figures::{Figure, FigureOptions, ThesisFigures};
+use imu_core::simulation::thesis_figures::{Figure, FigureOptions};
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
-use super::shared_worker::ScreenJob;
+use super::thesis_state::use_thesis_state;
 use crate::plot::alt_text::num;
 use crate::plot::{decimate, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::worker::{Job, JobResult};
@@ -110,14 +110,18 @@ fn draw_figure(canvas: &web_sys::HtmlCanvasElement, f: &Figure) {
 
 #[component]
 pub fn ThesisScreen() -> impl IntoView {
-    let (quick, set_quick) = signal(false);
-    let (result, set_result) = signal(None::<Result<Arc<ThesisFigures>, String>>);
-    let job = ScreenJob::default();
+    // Figures and the running job live in the app (`thesis_state`): leaving the tab keeps both.
+    let ts = use_thesis_state();
+    let (quick, result, job) = (ts.quick, ts.result, ts.job);
+    let set_result = move |r| {
+        let _ = result.try_set(r);
+    };
     let canvases: [NodeRef<Canvas>; 12] = std::array::from_fn(|_| NodeRef::new());
 
     let run = move |_| {
+        let q = quick.get_untracked();
         let figures = Job::ThesisFigures {
-            options: options(quick.get_untracked()),
+            options: options(q),
         };
         job.start(figures, None, move |r| {
             let r = r.and_then(|r| match r {
@@ -127,7 +131,8 @@ pub fn ThesisScreen() -> impl IntoView {
                         .into(),
                 ),
             });
-            set_result.set(Some(r.map(Arc::new)));
+            let _ = ts.result_quick.try_set(q);
+            set_result(Some(r.map(Arc::new)));
         });
     };
 
@@ -178,18 +183,24 @@ pub fn ThesisScreen() -> impl IntoView {
             </p>
             <div class="toolbar">
                 <label>"passes "
-                    <select id="thesis-passes" style="max-width: 100%" on:change=move |ev| set_quick.set(event_target_value(&ev) == "quick")>
-                        <option value="full" selected=true>"as reproduced (EKF 300 / 1000)"</option>
-                        <option value="quick">"quick look (EKF 30 / 30)"</option>
+                    <select id="thesis-passes" style="max-width: 100%" prop:value=move || if quick.get() { "quick" } else { "full" }
+                        on:change=move |ev| quick.set(event_target_value(&ev) == "quick")>
+                        <option value="full" selected=move || !quick.get()>"as reproduced (EKF 300 / 1000)"</option>
+                        <option value="quick" selected=move || quick.get()>"quick look (EKF 30 / 30)"</option>
                     </select>
                 </label>
                 <button id="thesis-run" disabled=move || job.running.get() on:click=run>"Run"</button>
-                {job.progress_view("thesis", move |e| set_result.set(Some(Err(e))))}
+                {job.progress_view("thesis", move |e| set_result(Some(Err(e))))}
             </div>
             {move || match result.get() {
                 None => view! { <p class="hint">"Press Run to simulate the four experiments and draw the figures (the thesis gyro EKF's 1000 passes take a while; pick the quick look to see them sooner)."</p> }.into_any(),
                 Some(Err(e)) => view! { <p class="error" role="alert">{e}</p> }.into_any(),
                 Some(Ok(r)) => view! {
+                    <p class="hint" id="thesis-run-kind">{move || if ts.result_quick.get() {
+                        "These figures are the quick look's (EKF 30 / 30 passes)."
+                    } else {
+                        "These figures are the reproduction's (EKF 300 / 1000 passes)."
+                    }}</p>
                     <ul class="hint" id="thesis-notes">
                         {r.notes.iter().map(|n| view! { <li>{n.clone()}</li> }).collect_view()}
                     </ul>

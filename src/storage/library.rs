@@ -27,7 +27,7 @@ pub struct LibraryEntry {
     pub id: String,
     /// Display name (also the `name` inside the calibration file).
     pub name: String,
-    /// When it was saved, ISO 8601 UTC.
+    /// When the calibration was made (its newest sensor's date; the save time for an undated one), ISO 8601 UTC.
     pub date: String,
     /// Board name from the calibration file.
     pub board: String,
@@ -98,6 +98,12 @@ pub enum LibraryError {
     BadShareLink(String),
     #[error("a calibration needs a name: type at least one visible character")]
     EmptyName,
+}
+
+impl From<share::BadLink> for LibraryError {
+    fn from(e: share::BadLink) -> Self {
+        LibraryError::BadShareLink(e.0)
+    }
 }
 
 /// The calibration library over any store (`LocalStorage` on the page, `MemoryStore` in tests).
@@ -208,7 +214,21 @@ impl<S: KeyValueStore> Library<S> {
         let checked =
             calibration_file::from_json(&json).map_err(|e| LibraryError::Invalid(e.to_string()))?;
         let id = next_id(&mut lib);
-        lib.entries.push(entry_for(&checked, id.clone(), now, json));
+        // The entry is dated by the calibration itself (its newest sensor), not by this import: a re-import or
+        // a share link keeps the date it was made.
+        let date = [
+            &checked.magnetometer,
+            &checked.gyrometer,
+            &checked.accelerometer,
+        ]
+        .into_iter()
+        .flatten()
+        .map(|c| c.meta.date.trim().to_string())
+        .filter(|d| !d.is_empty())
+        .max()
+        .unwrap_or(now);
+        lib.entries
+            .push(entry_for(&checked, id.clone(), date, json));
         self.write(&lib)?;
         Ok(id)
     }
@@ -633,7 +653,8 @@ mod tests {
         assert_eq!(e.method, "improved");
         assert_eq!(e.sensors, vec!["magnetometer"]);
         assert_eq!(e.quality.get("magnetometer.spread_pct"), Some(&0.81));
-        assert_eq!(e.date, "2026-12-12T23:00:00Z");
+        // The calibration's own date (sample_set's sensors were made at 22:00), not the save time (23:00).
+        assert_eq!(e.date, "2026-12-12T22:00:00Z");
         assert_eq!(lib.calibration(&a).unwrap(), sample_set("desk"));
 
         lib.set_active(Some(&b)).unwrap();
@@ -756,6 +777,13 @@ mod tests {
             .import_share_fragment(&bad[bad.find('#').unwrap()..])
             .unwrap_err();
         assert!(matches!(err, LibraryError::BadShareLink(_)), "{err}");
+        // A link that is not base64url at all: the link's reason in the library's sentence.
+        let err = receiver.import_share_fragment("#cal=***").unwrap_err();
+        assert!(
+            matches!(&err, LibraryError::BadShareLink(r) if r.starts_with("not base64url"))
+                && err.to_string().contains("ask for a new link"),
+            "{err}"
+        );
         assert_eq!(receiver.entries().unwrap().len(), 1);
     }
 

@@ -1,9 +1,16 @@
 //! Share links: a calibration file carried in the URL fragment as `#cal=<base64url>` (RFC 4648 URL-safe
 //! alphabet, no padding). The fragment never reaches a server; opening the link imports the calibration.
+//! The link knows nothing of the library (the library uses the link, not the other way round).
 
-use super::library::{LibraryError, MAX_FILE_BYTES};
 use base64::engine::general_purpose::URL_SAFE_NO_PAD;
 use base64::Engine;
+use imu_core::calibration::calibration_file::MAX_BYTES as MAX_FILE_BYTES;
+use thiserror::Error;
+
+/// Why a fragment carries no readable calibration (the library says it as `LibraryError::BadShareLink`).
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{0}")]
+pub struct BadLink(pub String);
 
 /// The fragment parameter that carries the calibration.
 pub const PARAM: &str = "cal";
@@ -23,7 +30,7 @@ pub fn link(page_url: &str, calibration_json: &str) -> String {
 
 /// The calibration JSON in a fragment (`location.hash`, with or without '#', `&`-separated parameters).
 /// `Ok(None)` when there is no `cal=` parameter.
-pub fn calibration_from_fragment(fragment: &str) -> Result<Option<String>, LibraryError> {
+pub fn calibration_from_fragment(fragment: &str) -> Result<Option<String>, BadLink> {
     let frag = fragment.strip_prefix('#').unwrap_or(fragment);
     let Some(value) = frag
         .split('&')
@@ -33,7 +40,7 @@ pub fn calibration_from_fragment(fragment: &str) -> Result<Option<String>, Libra
     };
     // base64 is 4/3 of the bytes: bound before decoding.
     if value.len() > MAX_FILE_BYTES * 4 / 3 + 4 {
-        return Err(LibraryError::BadShareLink(format!(
+        return Err(BadLink(format!(
             "it is {} characters long, too long for a calibration",
             value.len()
         )));
@@ -43,9 +50,9 @@ pub fn calibration_from_fragment(fragment: &str) -> Result<Option<String>, Libra
     let value = value.trim_end_matches('=');
     let bytes = URL_SAFE_NO_PAD
         .decode(value)
-        .map_err(|e| LibraryError::BadShareLink(format!("not base64url: {e}")))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| LibraryError::BadShareLink("the decoded bytes are not text".into()))?;
+        .map_err(|e| BadLink(format!("not base64url: {e}")))?;
+    let text =
+        String::from_utf8(bytes).map_err(|_| BadLink("the decoded bytes are not text".into()))?;
     Ok(Some(text))
 }
 
@@ -71,12 +78,9 @@ mod tests {
     #[test]
     fn garbage_is_a_bad_link() {
         let e = calibration_from_fragment("#cal=***").unwrap_err();
-        assert!(matches!(e, LibraryError::BadShareLink(_)), "{e}");
-        assert!(e.to_string().contains("ask for a new link"));
+        assert!(e.0.starts_with("not base64url"), "{e}");
         let huge = format!("cal={}", "A".repeat(MAX_FILE_BYTES * 2));
-        assert!(matches!(
-            calibration_from_fragment(&huge),
-            Err(LibraryError::BadShareLink(_))
-        ));
+        let e = calibration_from_fragment(&huge).unwrap_err();
+        assert!(e.0.contains("too long"), "{e}");
     }
 }
