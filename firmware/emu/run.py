@@ -67,7 +67,7 @@ def main(argv=None):
                          "speed": round(emulated / m.wall_s, 3) if m.wall_s > 0 else None,
                          "cycles": m.clock.cycles, "blocks": m.blocks, "clock_jumps": m.jumps,
                          "jumped_s": round(m.jumped_ticks / 400e6, 6),
-                         "sysclk_hz": m.clock.sysclk_hz(),
+                         "sysclk_hz": m.clock.sysclk_hz(), "block_hook": m.block_hook,
                          "unmodelled_pages": sorted(m.unmodelled.values())}
     with open(a.out_stream, "wb") as f:
         f.write(stream)

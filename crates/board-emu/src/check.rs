@@ -34,7 +34,8 @@ pub struct Expect {
     pub allowed: Vec<StatusCode>,
     /// The MPU-9250 leaves and comes back: a second stream must start within [`RECOVERY_S`].
     pub recovery: bool,
-    /// The MPU-9250 never has data: no data frame, a stall status instead.
+    /// The MPU-9250 never has data: no data frame, a stall status instead (a config frame is
+    /// optional: the firmware may send it with the first sample).
     pub no_data: bool,
 }
 
@@ -166,7 +167,7 @@ fn check_configs(d: &Decoded, e: &Expect, rep: &mut Report) {
         }
         return;
     }
-    if rep.config_frames == 0 {
+    if rep.config_frames == 0 && !e.no_data {
         rep.fail("no config frame: the page cannot show the board's rate and sensors".to_string());
     }
     for (i, c) in d.configs().enumerate() {

@@ -36,3 +36,41 @@ class Clock:
     @staticmethod
     def ticks_of(seconds):
         return int(round(seconds * TICK_HZ))
+
+
+class SharedClock(Clock):
+    """The same clock kept in the C block hook's struct (native/blockclock.c), so the hook and
+    the Python models advance one counter."""
+
+    def __init__(self, struct):
+        self._s = struct
+        struct.tpc = TICK_HZ // 16_000_000
+
+    @property
+    def ticks(self):
+        return self._s.ticks
+
+    @ticks.setter
+    def ticks(self, v):
+        self._s.ticks = v
+
+    @property
+    def cycles(self):
+        return self._s.cycles
+
+    @cycles.setter
+    def cycles(self, v):
+        self._s.cycles = v
+
+    @property
+    def tpc(self):
+        return self._s.tpc
+
+    @tpc.setter
+    def tpc(self, v):
+        self._s.tpc = v
+
+    def advance_cycles(self, n):
+        s = self._s
+        s.cycles += n
+        s.ticks += n * s.tpc

@@ -9,11 +9,12 @@ aliases are MMIO regions that turn every access into a read-modify-write of the 
 through the same register models (a read of the word therefore has that register's read side
 effects).
 
-Clock: a block hook adds each basic block's instruction count (one cycle per instruction, counted
-once per block address) to the cycle clock. When the firmware re-reads the same register from
+Clock: a block hook (C, native/blockclock.c; Python if no C compiler) adds each basic block's
+instruction count (one cycle per instruction, counted once per block address) to the cycle clock. When the firmware re-reads the same register from
 the same block with the same result, nothing but a timed event can change it (no register was
 written meanwhile; only CYCCNT/SysTick reads in between), so the clock jumps to the next event of
 any model (I2C transfer end, UART FIFO slot, SysTick zero, PLL lock), at most 100 us at a time.
+A loop re-reading only CYCCNT/STCURRENT (a timed wait) advances in doubling steps of 1..20 us.
 A `b .` (0xE7FE: panic-halt, a hang) ends the run early with the fault noted.
 """
 import time
@@ -22,10 +23,10 @@ from unicorn import UC_ARCH_ARM, UC_MODE_MCLASS, UC_MODE_THUMB, Uc, UcError
 from unicorn.arm_const import (UC_ARM_REG_MSP, UC_ARM_REG_PC, UC_ARM_REG_R0, UC_ARM_REG_SP,
                                UC_CPU_ARM_CORTEX_M4)
 
-from .clock import Clock
+from .clock import Clock, SharedClock
 from .elf import read_elf
 from .gpio import Gpio
-from .native import Native
+from .native import ClockStruct, Native, install_block_clock, load_block_clock
 from .i2c import I2cBus, I2cMaster
 from .scs import Scs
 from .sysctl import Sysctl
@@ -39,6 +40,7 @@ PERIPH_BB, PERIPH_BB_SIZE = 0x4200_0000, 0x0200_0000
 PPB, PPB_SIZE = 0xE000_0000, 0x0010_0000
 
 MAX_JUMP_S = 100e-6
+MAX_JUMP_TICKS = Clock.ticks_of(MAX_JUMP_S)
 TIME_WAIT_MIN_S = 1e-6
 TIME_WAIT_MAX_S = 20e-6
 POLL_WINDOW_CYCLES = 256
@@ -50,7 +52,11 @@ class Fault(Exception):
 
 class Machine:
     def __init__(self, elf_path, mode):
-        self.clock = Clock()
+        lib, why = load_block_clock()
+        self.clk = ClockStruct() if lib is not None else None
+        self.block_hook = "c" if lib is not None else f"python ({why})"
+        self._lib = lib
+        self.clock = SharedClock(self.clk) if lib is not None else Clock()
         self.events = []
         self.unmodelled = {}
         self.bus = I2cBus(self.clock, self.log_event)
@@ -77,9 +83,10 @@ class Machine:
             0xFE: self.sysctl,
         }
         self.other = {}
+        self.timed = (self.i2c0, self.uart0, self.scs, self.sysctl)
         self.timers = []  # scenario events: (ticks, callable, text)
         self.block_n = {}
-        self.cur_block = 0
+        self._cur_block = 0
         self.poll_seen = {}
         self.writes = 0
         self.reads = 0
@@ -87,7 +94,7 @@ class Machine:
         self.time_wait_step = TIME_WAIT_MIN_S
         self.jumps = 0
         self.jumped_ticks = 0
-        self.blocks = 0
+        self._blocks = 0
         self.fault = None
         self.end_ticks = 0
         self._load(elf_path)
@@ -120,7 +127,10 @@ class Machine:
         nat.mmio(PERIPH_BB, PERIPH_BB_SIZE, self._pbb_read, self._pbb_write)
         nat.mmio(SRAM_BB, SRAM_BB_SIZE, self._sbb_read, self._sbb_write)
         nat.mmio(PPB, PPB_SIZE, self._ppb_read, self._ppb_write)
-        nat.hook_block(self._on_block)
+        if self._lib is not None:
+            install_block_clock(nat, self._lib, self.clk)
+        else:
+            nat.hook_block(self._on_block)
         vt = uc.mem_read(0, 8)
         self.initial_sp = int.from_bytes(vt[0:4], "little")
         self.reset_pc = int.from_bytes(vt[4:8], "little")
@@ -157,8 +167,8 @@ class Machine:
             info = self._count(address, size)
             self.block_n[key] = info
         n = info[0]
-        self.blocks += 1
-        self.cur_block = address
+        self._blocks += 1
+        self._cur_block = address
         c = self.clock
         c.cycles += n
         c.ticks += n * c.tpc
@@ -176,6 +186,14 @@ class Machine:
         if c.ticks >= self.next_stop:
             self.native.stop()
 
+    @property
+    def cur_block(self):
+        return self.clk.cur_block if self.clk is not None else self._cur_block
+
+    @property
+    def blocks(self):
+        return self.clk.blocks if self.clk is not None else self._blocks
+
     def _symbol(self, addr):
         best, name = -1, "?"
         for s, a in self.symbols.items():
@@ -186,7 +204,7 @@ class Machine:
 
     def next_event(self):
         t = None
-        for dev in (self.i2c0, self.uart0, self.scs, self.sysctl):
+        for dev in self.timed:
             e = dev.next_event()
             if e is not None and (t is None or e < t):
                 t = e
@@ -197,25 +215,25 @@ class Machine:
     def _poll(self, key, value):
         """Called on every register read: a re-read of an unchanged register in a tight loop
         jumps the clock to the next event."""
-        c = self.clock
         self.reads += 1
+        c = self.clock
+        cyc = c.cycles
+        w = self.writes
         seen = self.poll_seen.get(key)
-        self.poll_seen[key] = (value, c.cycles, self.writes)
-        if seen is None:
+        self.poll_seen[key] = (value, cyc, w)
+        if seen is None or seen[0] != value or seen[2] != w or cyc - seen[1] > POLL_WINDOW_CYCLES:
             return
-        v, cyc, w = seen
-        if v != value or w != self.writes or c.cycles - cyc > POLL_WINDOW_CYCLES:
-            return
-        target = c.ticks + Clock.ticks_of(MAX_JUMP_S)
+        now = c.ticks
+        target = now + MAX_JUMP_TICKS
         e = self.next_event()
         if e is not None and e < target:
             target = e
-        target = min(target, self.next_stop)
-        if target > c.ticks:
-            before = c.ticks
+        if self.next_stop < target:
+            target = self.next_stop
+        if target > now:
             c.jump_to(target)
             self.jumps += 1
-            self.jumped_ticks += c.ticks - before
+            self.jumped_ticks += c.ticks - now
 
     # ---- MMIO -----------------------------------------------------------------------------
     def _dev(self, offset):
@@ -242,9 +260,10 @@ class Machine:
         dev.write(offset & 0xFFF & ~3, value)
 
     def _periph_read(self, offset, size):
-        v = self._periph_get(offset) & 0xFFFFFFFF
-        sh = (offset & 3) * 8
-        v = (v >> sh) & ((1 << (8 * size)) - 1)
+        dev = self.pages.get(offset >> 12)
+        v = (dev.read(offset & 0xFFC) if dev is not None else self._periph_get(offset)) & 0xFFFFFFFF
+        if size != 4:
+            v = (v >> ((offset & 3) * 8)) & ((1 << (8 * size)) - 1)
         self._poll((self.cur_block, offset), v)
         return v
 
@@ -357,6 +376,8 @@ class Machine:
                 self.log_event(text)
                 fn()
             self.next_stop = min(self.end_ticks, self.timers[0][0] if self.timers else self.end_ticks)
+            if self.clk is not None:
+                self.clk.stop_ticks = self.next_stop
             try:
                 self.uc.emu_start(pc | 1, 0xFFFFFFFF)
             except UcError as e:
@@ -366,6 +387,10 @@ class Machine:
                 break
             if self.native.exception is not None:
                 raise self.native.exception
+            if self.clk is not None and self.clk.hang_at:
+                a = self.clk.hang_at
+                self.fault = f"hang: the firmware stopped in a self-branch at 0x{a:08X} ({self._symbol(a)})"
+                self.log_event(self.fault)
             pc = self.uc.reg_read(UC_ARM_REG_PC)
         self.wall_s = time.perf_counter() - wall0
         return self.uart0.finish()

@@ -65,9 +65,14 @@ class Uart:
             self.out_times.append(end)
 
     def waiting(self):
-        """Bytes still in the FIFO (not yet in the shift register)."""
+        """Bytes still in the FIFO (not yet in the shift register); starts are increasing."""
         now = self.clock.ticks
-        return sum(1 for s, _e, _b in self.queue if s > now)
+        n = 0
+        for s, _e, _b in reversed(self.queue):
+            if s <= now:
+                break
+            n += 1
+        return n
 
     def next_event(self):
         now = self.clock.ticks
