@@ -19,6 +19,7 @@
 //! x0 identity, 1000 particles), no polish. `Method::Improved` is gauge-fixed PSO then Levenberg-Marquardt for
 //! norm-only, and linear least squares then LM for the other two.
 
+use crate::calibration::pose_plan::{plan, PoseAids};
 use crate::calibration::static_detector::{
     detect_static, distinct_poses, StaticInterval, StaticOptions,
 };
@@ -619,6 +620,34 @@ fn has_gaps(t_s: &[f64], from: usize, to: usize) -> bool {
     (from..to.min(n - 1)).any(|k| t_s[k + 1] - t_s[k] > 5.0 * typical)
 }
 
+/// What the recording offers the accelerometer besides its poses' count (`pose_plan::PoseAids`): its gyrometer,
+/// whether `gyro` (a gyrometer calibration) is in use, whether the poses lie in one take, and how many of the
+/// six signed axes they read.
+pub fn pose_aids(
+    rec: &Recording,
+    gyro: Option<&SensorCalibration>,
+    poses: &[StaticInterval],
+) -> PoseAids {
+    let continuous = match (poses.first(), poses.last()) {
+        (Some(a), Some(b)) if !rec.t_s.is_empty() => {
+            !has_gaps(&rec.t_s, a.start, b.end.saturating_sub(1))
+        }
+        _ => true,
+    };
+    let mut seen = [false; 6];
+    for p in poses {
+        if let Some(s) = signed_axis(&p.mean_acc) {
+            seen[s] = true;
+        }
+    }
+    PoseAids {
+        gyro_column: rec.gyr.is_some(),
+        gyro_calibration: gyro.is_some(),
+        continuous,
+        signed_axes: seen.iter().filter(|s| **s).count(),
+    }
+}
+
 /// Calibrates the accelerometer of a recording: detects still poses, picks the formulation and solves. `gyro`
 /// is the gyrometer calibration used by the gyro-aided form (without one, the raw gyro with its bias from the
 /// still poses is used).
@@ -654,21 +683,12 @@ pub fn calibrate_accelerometer(
     }
     let gyr = rec.gyr.as_deref();
     let poses = detect_static(&rec.t_s, acc, gyr, &opts.static_options);
-    if poses.is_empty() {
-        return Err(CalibrationError::TooFewPoses {
-            found: 0,
-            needed: GYRO_AIDED_MIN_POSES,
-            formulation: "accelerometer",
-        });
-    }
     let means: Vec<Vector3<f64>> = poses.iter().map(|p| p.mean_acc).collect();
     let found = distinct_poses(&poses, DISTINCT_POSE_DEG);
+    let aids = pose_aids(rec, gyro, &poses);
+    // The pose counter's advice and this refusal are one function (`pose_plan::plan`).
+    let candidates = plan(opts.method, opts.formulation, found, &aids)?;
     let g = opts.g_mps2;
-    let gaps = has_gaps(
-        &rec.t_s,
-        poses[0].start,
-        poses[poses.len() - 1].end.saturating_sub(1),
-    );
     let pso = PsoOptions {
         particles: opts.particles,
         iterations: opts.pso_iterations,
@@ -693,11 +713,6 @@ pub fn calibrate_accelerometer(
             )),
             (_, _) => {
                 let gyr = gyr.ok_or(CalibrationError::NeedSensor("gyrometer"))?;
-                if gaps {
-                    return Err(CalibrationError::Degenerate(
-                        "the recording has time gaps between the poses, so the gyrometer cannot link them: record the poses in one continuous take".into(),
-                    ));
-                }
                 let gyro_model = match gyro {
                     Some(c) => c.model,
                     None => SensorModel {
@@ -714,66 +729,35 @@ pub fn calibrate_accelerometer(
             }
         }
     };
-    let (formulation, (fit, description)) = match (opts.method, opts.formulation) {
-        (Method::Thesis, _) => (
-            Formulation::NormOnly,
-            solve(Formulation::NormOnly, progress)?,
-        ),
-        (_, Formulation::Auto) => {
-            // Candidates in order of preference; the first whose fit is consistent (vector or norm residual
-            // below 2 % of the pose readings) wins, else the best of those that solved. Gyro-aided needs the gyro
-            // in rad/s, so only with a gyrometer calibration.
-            let mut candidates = Vec::new();
-            if gyr.is_some() && gyro.is_some() && !gaps && found >= GYRO_AIDED_MIN_POSES {
-                candidates.push(Formulation::GyroAided);
-            }
-            if found >= NORM_ONLY_MIN_POSES {
-                candidates.push(Formulation::NormOnly);
-            }
-            candidates.push(Formulation::SixPosition);
-            let scale = means.iter().map(|m| m.norm()).sum::<f64>() / means.len() as f64;
-            let mut best: Option<(Formulation, (AccelFit, &'static str))> = None;
-            let mut first_err = None;
-            for f in candidates {
-                match solve(f, progress) {
-                    Ok(fit) => {
-                        let good = fit.0.residual_rms <= 0.02 * scale;
-                        if best
-                            .as_ref()
-                            .is_none_or(|b| fit.0.residual_rms < b.1 .0.residual_rms)
-                        {
-                            best = Some((f, fit));
-                        }
-                        if good {
-                            break;
-                        }
-                    }
-                    Err(CalibrationError::Cancelled) => return Err(CalibrationError::Cancelled),
-                    Err(e) => {
-                        first_err.get_or_insert(e);
-                    }
+    // Candidates in order of preference; the first whose fit is consistent (vector or norm residual below 2 %
+    // of the pose readings) wins, else the best of those that solved.
+    let scale = means.iter().map(|m| m.norm()).sum::<f64>() / means.len().max(1) as f64;
+    let mut best: Option<(Formulation, (AccelFit, &'static str))> = None;
+    let mut first_err = None;
+    for f in candidates {
+        match solve(f, progress) {
+            Ok(fit) => {
+                let good = fit.0.residual_rms <= 0.02 * scale;
+                if best
+                    .as_ref()
+                    .is_none_or(|b| fit.0.residual_rms < b.1 .0.residual_rms)
+                {
+                    best = Some((f, fit));
+                }
+                if good {
+                    break;
                 }
             }
-            match best {
-                Some(b) => b,
-                None => {
-                    return Err(if found < NORM_ONLY_MIN_POSES && gyro.is_none() {
-                        CalibrationError::TooFewPoses {
-                            found,
-                            needed: NORM_ONLY_MIN_POSES,
-                            formulation: "norm-only (or six-position: each axis up then down)",
-                        }
-                    } else {
-                        first_err.unwrap_or(CalibrationError::TooFewPoses {
-                            found,
-                            needed: GYRO_AIDED_MIN_POSES,
-                            formulation: "accelerometer",
-                        })
-                    })
-                }
+            Err(CalibrationError::Cancelled) => return Err(CalibrationError::Cancelled),
+            Err(e) => {
+                first_err.get_or_insert(e);
             }
         }
-        (_, f) => (f, solve(f, progress)?),
+    }
+    let Some((formulation, (fit, description))) = best else {
+        return Err(first_err.unwrap_or_else(|| {
+            CalibrationError::Degenerate("no accelerometer formulation solved".into())
+        }));
     };
     if !progress.report(1.0, "accelerometer calibrated") {
         return Err(CalibrationError::Cancelled);

@@ -418,6 +418,7 @@ pub fn calibrate_all(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::calibration::sensor_delay::DelayOptions;
     use crate::progress::Silent;
     use crate::simulation::{simulate, Distortions, Noise, Scenario, SimConfig};
     use nalgebra::Matrix3;
@@ -449,8 +450,14 @@ mod tests {
             cfg.acc_lag_s = 0.007;
             let sim = simulate(&cfg).unwrap();
             let d = &sim.truth.distortions;
-            let r =
-                calibrate_all(&sim.recording, None, &AllOptions::default(), &mut Silent).unwrap();
+            // Eq. 6.1's gyro samples are interval means (`Scenario::gyro_stamp`): told so, the lags are the
+            // simulator's; read as instant samples they would be half a sample (2.5 ms) less.
+            let mut all_opts = AllOptions::default();
+            all_opts.gyro.delay = Some(DelayOptions {
+                gyro_stamp: cfg.scenario.gyro_stamp(),
+                ..DelayOptions::default()
+            });
+            let r = calibrate_all(&sim.recording, None, &all_opts, &mut Silent).unwrap();
             assert_eq!(r.order, ChainOrder::AccelFirst, "{}", r.order_reason);
             assert!(
                 r.order_reason.contains("12 distinct still poses")
@@ -490,7 +497,7 @@ mod tests {
 
             let opts = AllOptions {
                 order: ChainOrder::Thesis,
-                ..Default::default()
+                ..all_opts.clone()
             };
             let t = calibrate_all(&sim.recording, None, &opts, &mut Silent).unwrap();
             assert_eq!(t.order, ChainOrder::Thesis);

@@ -13,6 +13,7 @@ pub mod live_mag_coverage;
 pub mod mag_calibration;
 pub mod mag_ekf;
 pub mod mag_quality;
+pub mod pose_plan;
 pub mod result_check;
 pub mod sensor_delay;
 pub mod sensor_model;

@@ -4,9 +4,9 @@
 //! A world-fixed vector v seen from the rotating body (the calibrated field; gravity while the board only turns)
 //! obeys dv/dt = -w x v = v x w (Eq. 3.20 differentiated). When v lags by L, v_meas(t) = v(t - L), so
 //! dv_meas/dt(t) = v_meas(t) x w(t - L). With the derivative over a symmetric baseline of h samples each side,
-//! Dv_k = (v_k+h - v_k-h) / (t_k+h - t_k-h), which is the mean of dv/dt over (t_k-h, t_k+h], and w_k the mean of
-//! the gyro over the same span (the samples k-h+1..k+h, exactly the rotation over it), the lag is the L whose
-//! shifted gyro explains most of Dv in the least-squares model
+//! Dv_k = (v_k+h - v_k-h) / (t_k+h - t_k-h), which is the mean of dv/dt over (t_k-h, t_k+h), and w_k the mean of
+//! the gyro over the same span (the trapezoid over samples k-h..k+h: the mean of the rate's linear interpolant over
+//! exactly that span), the lag is the L whose shifted gyro explains most of Dv in the least-squares model
 //!
 //! Dv_k = v_k x (M w(t_k - L) + c),   M (3x3) and c (3) free at every L,
 //!
@@ -16,13 +16,20 @@
 //! by a gyro scale error times the slope of sum |v x w_L|^2; a bare correlation follows the trend of |w|).
 //! The noise of Dv_k (samples k +- h) is independent of the noise of v_k and of w; the baseline divides the
 //! derivative's noise by h (the magnetometer's noise dominates), and the span-averaged gyro hardly changes its
-//! noise power when interpolated at a sub-sample fraction. Both averages are symmetric about t_k (zero phase). The explained power is evaluated at whole-sample shifts over +-`max_lag_s`, then on a fine
-//! grid with cubic (Catmull-Rom) interpolation of w, and a parabola through the best fine points gives the peak.
+//! noise power when interpolated at a sub-sample fraction. Both averages are symmetric about t_k (zero phase).
+//! The explained power is evaluated at whole-sample shifts over +-`max_lag_s`, then on a fine grid (a tenth of a
+//! sample, no finer than 0.5 ms) with cubic (Catmull-Rom) interpolation of w, and a parabola through the best
+//! fine points gives the peak.
 //! The uncertainty is a block bootstrap: the recording cut into segments, the segments' normal equations
 //! resampled with replacement, the spread of the resampled peaks.
 //!
-//! Time convention: gyro sample k is the mean rate over (t_k-1, t_k] (Eq. 3.20, as `gyro_calibration::integrate`),
-//! so it stands at t_k - dt/2; a magnetometer or accelerometer sample stands at t_k.
+//! Time convention (`GyroStamp`): by default every sample stands at its own time stamp, the gyro's rate as much as
+//! the magnetometer's field (a MEMS gyro reports the rate it sees when sampled; x-io's and PyShoe's files, and
+//! trajectories sampled at t_k, are of this kind). The thesis's simulation (Eq. 6.1, `simulation::angle_signal`)
+//! instead makes gyro sample k the mean rate over (t_k-1, t_k], which stands at t_k - dt/2: read with the default,
+//! such a recording's streams look dt/2 less late than they are, so its callers say `GyroStamp::IntervalMean`.
+//! An earlier version assumed the interval mean for every recording and so read every real recording's lag half a
+//! sample too late (2.5 ms at 200 Hz, 5 ms at 100 Hz, whatever the data).
 //!
 //! Not in the thesis (it names the delay but does not estimate it), nor in imu_tk, imucal or MotionCal.
 
@@ -49,6 +56,28 @@ pub struct DelayOptions {
     pub min_explained: f64,
     /// Samples whose span-averaged gyro turns slower than this are left out, rad/s.
     pub min_rate_rad_s: f64,
+    /// Which instant a gyro sample stands for.
+    pub gyro_stamp: GyroStamp,
+}
+
+/// The instant a gyro sample stands for (the other stream's sample always stands at its time stamp).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GyroStamp {
+    /// Sample k is the rate at t_k (a real sensor's reading; a trajectory sampled at t_k).
+    #[default]
+    Instant,
+    /// Sample k is the mean rate over (t_k-1, t_k], standing at t_k - dt/2 (the thesis's Eq. 6.1 simulation).
+    IntervalMean,
+}
+
+impl GyroStamp {
+    /// How many samples before its time stamp a gyro sample stands.
+    fn offset_samples(self) -> f64 {
+        match self {
+            GyroStamp::Instant => 0.0,
+            GyroStamp::IntervalMean => 0.5,
+        }
+    }
 }
 
 impl Default for DelayOptions {
@@ -61,6 +90,7 @@ impl Default for DelayOptions {
             half_span_s: 0.02,
             min_explained: 0.3,
             min_rate_rad_s: 0.1,
+            gyro_stamp: GyroStamp::Instant,
         }
     }
 }
@@ -159,19 +189,21 @@ impl Normal {
     }
 }
 
-/// Per-segment normal equations at lag `lag_samples` (in samples).
+/// Per-segment normal equations at lag `lag_samples` (in samples). `stamp`: how many samples before its own
+/// time stamp a (span-averaged) gyro sample stands, so the gyro of instant t_k - L sits at position
+/// k - L + stamp.
 fn normals(
     w: &[Vector3<f64>],
     dv: &[(usize, Vector3<f64>, Vector3<f64>)],
     seg_of: &[usize],
     lag_samples: f64,
+    stamp: f64,
     out: &mut [Normal],
 ) {
     out.iter_mut().for_each(|x| *x = Normal::zero());
     let segments = out.len();
-    // The span-averaged gyro w_k stands at t_k (`span_mean`).
     for (&(k, d, vk), &s) in dv.iter().zip(seg_of) {
-        if let Some(wk) = gyro_at(w, k as f64 - lag_samples) {
+        if let Some(wk) = gyro_at(w, k as f64 - lag_samples + stamp) {
             out[s.min(segments - 1)].push(&d, &vk, &wk);
         }
     }
@@ -185,20 +217,21 @@ fn total(parts: &[Normal]) -> Normal {
     t
 }
 
-/// The gyro's mean over (t_k-h, t_k+h]: gyro sample j is the mean rate over (t_j-1, t_j] (Eq. 3.20), so this
-/// is the mean of samples k-h+1..k+h, and it stands at t_k. The ends (fewer than h samples around) are kept raw.
+/// The gyro's mean over (t_k-h, t_k+h): the trapezoid over samples k-h..k+h (the ends weighted 1/2), which is
+/// the mean of the rate's linear interpolant over exactly the span of Dv_k, symmetric about sample k. The ends
+/// (fewer than h samples around) are kept raw.
 fn span_mean(w: &[Vector3<f64>], h: usize) -> Vec<Vector3<f64>> {
     let n = w.len();
     let mut out = w.to_vec();
     if n < 2 * h + 1 {
         return out;
     }
-    let mut acc: Vector3<f64> = w[1..=2 * h].iter().sum();
+    // acc = sum of w[k-h ..= k+h].
+    let mut acc: Vector3<f64> = w[..=2 * h].iter().sum();
     for k in h..n - h {
-        // acc = sum of w[k-h+1 ..= k+h].
-        out[k] = acc / (2 * h) as f64;
+        out[k] = (acc - (w[k - h] + w[k + h]) * 0.5) / (2 * h) as f64;
         if k + h + 1 < n {
-            acc += w[k + h + 1] - w[k - h + 1];
+            acc += w[k + h + 1] - w[k - h];
         }
     }
     out
@@ -274,6 +307,7 @@ pub fn estimate_lag(
                 .into(),
         ));
     }
+    let stamp = opts.gyro_stamp.offset_samples();
     let segments = opts.segments;
     let seg_of: Vec<usize> = (0..dv.len()).map(|i| i * segments / dv.len()).collect();
     let mut buf = vec![Normal::zero(); segments];
@@ -282,7 +316,7 @@ pub fn estimate_lag(
     let reach = max_s.floor() as i64;
     let mut best = (f64::NEG_INFINITY, 0.0);
     for s in -reach..=reach {
-        normals(&ws, &dv, &seg_of, s as f64, &mut buf);
+        normals(&ws, &dv, &seg_of, s as f64, stamp, &mut buf);
         let q = total(&buf).explained();
         if q > best.0 {
             best = (q, s as f64);
@@ -304,15 +338,17 @@ pub fn estimate_lag(
             opts.max_lag_s * 1e3
         )));
     }
-    // Fine grid over +-2 samples around the best whole shift, per segment.
-    let steps = 40usize;
+    // Fine grid over +-2 samples around the best whole shift, per segment, in steps of a tenth of a sample but
+    // no finer than 0.5 ms (the explained power is smooth on the motion's time scale, not the rate's: finer steps
+    // at 1000 Hz would only cost time).
+    let steps = ((4.0 * dt / (0.1 * dt).max(5e-4)).ceil() as usize).max(4);
     let grid: Vec<f64> = (0..=steps)
         .map(|i| best.1 - 2.0 + 4.0 * i as f64 / steps as f64)
         .collect();
     let per_grid: Vec<Vec<Normal>> = grid
         .iter()
         .map(|&s| {
-            normals(&ws, &dv, &seg_of, s, &mut buf);
+            normals(&ws, &dv, &seg_of, s, stamp, &mut buf);
             buf.clone()
         })
         .collect();
@@ -391,11 +427,15 @@ mod tests {
     use super::*;
     use nalgebra::UnitQuaternion;
 
-    /// A body turning about a wandering axis; v = world field seen from the body, sampled `lag_s` late.
+    /// A body turning about a wandering axis (up to 2 rad/s); v = the world field seen from the body, sampled
+    /// `lag_s` late. The attitude is integrated on a grid 20 times finer than the samples (midpoint rule), so it
+    /// can be read at any instant; the gyro is the rate at t_k (`Instant`) or the mean rate over (t_k-1, t_k]
+    /// (`IntervalMean`, integrated on the same fine grid).
     fn turning(
         lag_s: f64,
         rate_hz: f64,
         n: usize,
+        stamp: GyroStamp,
     ) -> (Vec<f64>, Vec<Vector3<f64>>, Vec<Vector3<f64>>) {
         let field = Vector3::new(0.0, 13.5, -50.3);
         let rate = |t: f64| {
@@ -406,46 +446,104 @@ mod tests {
             )
         };
         let dt = 1.0 / rate_hz;
-        // Orientation on a fine grid (10 sub-steps per sample), so the lagged field can be read at any time.
-        let sub = 10;
+        let sub = 20;
+        let h = dt / sub as f64;
         let mut q = UnitQuaternion::identity();
         let mut qs = vec![q];
-        for i in 0..(n + 20) * sub {
-            let t = (i as f64 + 0.5) * dt / sub as f64;
-            q *= UnitQuaternion::from_scaled_axis(rate(t) * dt / sub as f64);
+        // From t = 0 to past the last sample (the first stands at 0.2 s).
+        let steps = ((0.2 + (n + 20) as f64 * dt) / h).ceil() as usize;
+        for i in 0..steps {
+            q *= UnitQuaternion::from_scaled_axis(rate((i as f64 + 0.5) * h) * h);
             qs.push(q);
         }
         let at = |t: f64| -> Vector3<f64> {
-            let x = (t / dt * sub as f64).clamp(0.0, (qs.len() - 2) as f64);
+            let x = (t / h).clamp(0.0, (qs.len() - 2) as f64);
             let i = x.floor() as usize;
             qs[i].slerp(&qs[i + 1], x - i as f64).inverse() * field
         };
         let t_s: Vec<f64> = (0..n).map(|k| 0.2 + k as f64 * dt).collect();
-        // Gyro sample k: mean rate over (t_k-1, t_k] (rate at the middle).
-        let w = t_s.iter().map(|t| rate(t - dt / 2.0)).collect();
+        let w = t_s
+            .iter()
+            .map(|&t| match stamp {
+                GyroStamp::Instant => rate(t),
+                GyroStamp::IntervalMean => {
+                    (0..sub)
+                        .map(|i| rate(t - dt + (i as f64 + 0.5) * h))
+                        .sum::<Vector3<f64>>()
+                        / sub as f64
+                }
+            })
+            .collect();
         let v = t_s.iter().map(|&t| at(t - lag_s)).collect();
         (t_s, w, v)
     }
 
+    /// Rates and attitudes both sampled at t_k: no lag reads 0 within 0.3 ms and 15 ms reads 15 within 0.3 ms,
+    /// at 100, 200 and 1000 Hz (the half-sample bias of the interval-mean reading was 5, 2.5 and 0.5 ms), and
+    /// sub-sample lags of either sign likewise.
     #[test]
-    fn finds_a_sub_sample_lag_and_none_when_there_is_none() {
-        for lag in [0.0, 0.0123, -0.0071] {
-            let (t, w, v) = turning(lag, 200.0, 4000);
-            let e = estimate_lag(&t, &w, &v, &DelayOptions::default()).unwrap();
-            assert!(
-                (e.lag_s - lag).abs() < 2e-4,
-                "lag {lag}: estimated {} +- {}",
-                e.lag_s,
-                e.std_s
-            );
-            assert!(e.std_s < 1e-3, "{}", e.std_s);
+    fn zero_and_known_lags_at_100_200_and_1000_hz() {
+        for rate_hz in [100.0, 200.0, 1000.0] {
+            let n = (20.0 * rate_hz) as usize;
+            for lag in [0.0, 0.015, 0.0123, -0.0071] {
+                let (t, w, v) = turning(lag, rate_hz, n, GyroStamp::Instant);
+                let e = estimate_lag(&t, &w, &v, &DelayOptions::default()).unwrap();
+                println!(
+                    "{rate_hz} Hz, lag {:.1} ms: estimated {:.3} +- {:.3} ms",
+                    lag * 1e3,
+                    e.lag_s * 1e3,
+                    e.std_s * 1e3
+                );
+                assert!(
+                    (e.lag_s - lag).abs() < 3e-4,
+                    "{rate_hz} Hz, lag {lag}: estimated {} +- {}",
+                    e.lag_s,
+                    e.std_s
+                );
+                assert!(e.std_s < 3e-4, "{}", e.std_s);
+                assert!(e.explained > 0.99, "{}", e.explained);
+            }
         }
+    }
+
+    /// The thesis's simulation stamps the gyro as the interval mean: told so, the lag is found; read as instant
+    /// samples, the streams look half a sample less late (the convention, not the data, moves the estimate).
+    #[test]
+    fn an_interval_mean_gyro_is_half_a_sample_early() {
+        let (t, w, v) = turning(0.015, 200.0, 4000, GyroStamp::IntervalMean);
+        let told = DelayOptions {
+            gyro_stamp: GyroStamp::IntervalMean,
+            ..DelayOptions::default()
+        };
+        let e = estimate_lag(&t, &w, &v, &told).unwrap();
+        assert!((e.lag_s - 0.015).abs() < 3e-4, "{e:?}");
+        let plain = estimate_lag(&t, &w, &v, &DelayOptions::default()).unwrap();
+        assert!((plain.lag_s - (0.015 - 0.0025)).abs() < 3e-4, "{plain:?}");
+    }
+
+    /// The magnetometer's noise (AK8963, 0.6 uT rms) on a 200 Hz recording: still within 0.3 ms, and the
+    /// bootstrap's spread covers the error.
+    #[test]
+    fn a_noisy_magnetometer_keeps_the_lag_within_its_uncertainty() {
+        use rand::rngs::StdRng;
+        use rand_distr::{Distribution, Normal as Gauss};
+        let (t, w, mut v) = turning(0.0, 200.0, 4000, GyroStamp::Instant);
+        let mut rng = StdRng::seed_from_u64(7);
+        let g = Gauss::new(0.0, 0.6).unwrap();
+        for x in &mut v {
+            for i in 0..3 {
+                x[i] += g.sample(&mut rng);
+            }
+        }
+        let e = estimate_lag(&t, &w, &v, &DelayOptions::default()).unwrap();
+        assert!(e.lag_s.abs() < 3e-4, "{e:?}");
+        assert!(e.lag_s.abs() < 4.0 * e.std_s.max(1e-5), "{e:?}");
     }
 
     #[test]
     fn remove_lag_shifts_back_and_a_still_board_is_refused() {
-        let (t, _, v) = turning(0.0, 200.0, 400);
-        let (_, _, late) = turning(0.01, 200.0, 400);
+        let (t, _, v) = turning(0.0, 200.0, 400, GyroStamp::Instant);
+        let (_, _, late) = turning(0.01, 200.0, 400, GyroStamp::Instant);
         let back = remove_lag(&t, &late, 0.01);
         // 2 samples exactly: equal to the unlagged stream except at the end, where it is held.
         for k in 0..390 {

@@ -95,6 +95,17 @@ impl std::fmt::Debug for Scenario {
 }
 
 impl Scenario {
+    /// The instant a gyro sample of this scenario stands for (`sensor_delay::GyroStamp`): the angle-signal
+    /// scenarios follow Eq. 6.1 (gyr(k) = Omega(k) / dt, the mean rate over (t_k-1, t_k], so the gyro reads half a
+    /// sample late and a magnetometer "in step" leads it by dt/2); sampled trajectories read the rate at t_k.
+    pub fn gyro_stamp(&self) -> crate::calibration::sensor_delay::GyroStamp {
+        use crate::calibration::sensor_delay::GyroStamp;
+        match self {
+            Scenario::StopAndGo { .. } | Scenario::Custom(_) => GyroStamp::Instant,
+            _ => GyroStamp::IntervalMean,
+        }
+    }
+
     /// The scenario named on the command line: tumble, static-poses[:N], rotations, thesis631,
     /// thesis632, thesis633.
     pub fn from_name(name: &str) -> Result<Scenario, SimError> {
@@ -227,7 +238,9 @@ pub struct SimConfig {
     pub field_ut: Vector3<f64>,
     pub rotation: RotationMode,
     /// Lag of the magnetometer's samples behind the gyrometer's, s (thesis 6.6, ch. 7): the magnetometer
-    /// sample stamped t_k reads the field of t_k - mag_lag_s. 0 = in step.
+    /// sample stamped t_k reads the field of t_k - mag_lag_s. 0 = in step with the orientation at t_k (for the
+    /// Eq. 6.1 scenarios, whose gyro sample is the mean over (t_k-1, t_k], the lag behind the gyro reading is
+    /// mag_lag_s - dt/2: `Scenario::gyro_stamp`).
     pub mag_lag_s: f64,
     /// Lag of the accelerometer's samples behind the gyrometer's, s (as `mag_lag_s`).
     pub acc_lag_s: f64,
