@@ -83,6 +83,8 @@ export async function runAppChecks(h) {
       await page.click('#record');
       await waitFor(async () => (await recordingSamples(page)) > 100, 10000, 'recording > 100 samples');
       await page.selectOption('#sim-motion', 'static-poses');
+      // While recording the switch is asked first (issue 18: an arrow key must not end a recording).
+      await page.click('#sim-confirm-switch', { timeout: 3000 });
       const msg = await page.waitForSelector('#board-messages li[data-topic="recording"]', { timeout: 5000 });
       const text = await msg.innerText();
       assert(/Recording stopped because the source changed/.test(text), `message: ${text}`);
@@ -102,6 +104,8 @@ export async function runAppChecks(h) {
       // Its cause gone (a new recording started), it clears.
       await page.click('#tab-live');
       await page.click('#record');
+      // The stopped recording was not exported: Record asks before replacing it.
+      await page.click('#record-confirm-replace', { timeout: 3000 });
       await waitFor(async () => (await page.locator('#board-messages li[data-topic="recording"]').count()) === 0, 3000, 'message cleared');
       await page.click('#record');
       return `${text.slice(0, 90)}...; kept ${n1} samples`;

@@ -166,7 +166,8 @@ async function main() {
     await check('selecting the calibration applies it to the live data', async () => {
       await page.locator(`.library-row[data-name="${savedName}"] input[type=radio]`).click();
       await page.click('#tab-live');
-      await waitFor(async () => (await page.locator('#live-stats').innerText()).includes('calibration applied'), 5000, 'applied');
+      // Made on this simulated board (thesis's distortions), it is applied here, and Live says with which calibration.
+      await waitFor(async () => /calibrated with /.test(await page.locator('#live-calibration').innerText()), 5000, 'applied');
       await page.waitForTimeout(1500);
       const mag = await colouredPixels(page, 'live-mag');
       assert(mag > 200, `live-mag has ${mag} coloured pixels`);
@@ -180,6 +181,8 @@ async function main() {
       await page.selectOption('#sim-motion', 'stop-and-go');
       await page.waitForTimeout(500);
       await page.click('#record');
+      // The first recording was not exported: Record asks before replacing it.
+      await page.click('#record-confirm-replace', { timeout: 3000 });
       await page.waitForTimeout(5000);
       await page.click('#record');
       await page.click('#tab-position');

@@ -390,6 +390,7 @@ pub fn App() -> impl IntoView {
                 {Tab::ALL.into_iter().map(|t| view! {
                     <button id=format!("tab-{}", t.as_str()) class="tab" class:current=move || tab.get() == t
                         role="tab" aria-controls="screen"
+                        aria-current=move || (tab.get() == t).then_some("page")
                         aria-selected=move || if tab.get() == t { "true" } else { "false" }
                         tabindex=move || if tab.get() == t { "0" } else { "-1" }
                         on:click=move |_| show(t)>{t.label()}</button>

@@ -428,6 +428,10 @@ impl AppState {
     /// Makes `cal` the active calibration (or none); live calibrated traces restart.
     pub fn set_active(&self, id: Option<String>, cal: Option<CalibrationSet>) {
         self.live.update_value(|l| l.clear_calibrated());
+        // A tick made for another calibration does not carry over to this one.
+        if self.active_id.get_untracked() != id && self.cal_choice.get_untracked().is_some() {
+            self.cal_choice.set(None);
+        }
         self.active_id.set(id);
         self.active.set(cal);
         self.dirty.set_value(true);
@@ -542,5 +546,52 @@ mod tests {
         let first = l.mag_cal.buckets().next().unwrap();
         assert!((first.min[0] - 5.0).abs() < 1e-9, "{:?}", first);
         assert_eq!(l.recent_mag.len(), 5000);
+    }
+
+    /// Issue 18 item 2: the live calibrated traces and the recording's calibration follow
+    /// `provenance::decide`: its own board's data only, unless ticked on; a new file forgets the tick.
+    #[test]
+    fn the_active_calibration_reaches_only_its_own_boards_data() {
+        Owner::new().with(|| {
+            let s = AppState::new();
+            let sim = crate::provenance::simulated_board(Distortion::Thesis);
+            let mag = SensorModel::try_new(
+                nalgebra::Matrix3::identity() * 2.0,
+                Vector3::new(10.0, 0.0, 0.0),
+            )
+            .unwrap();
+            let mut cal = CalibrationSet {
+                name: "sim".into(),
+                board: sim.clone(),
+                ..Default::default()
+            };
+            cal.set(imu_core::calibration::SensorCalibration::new(
+                imu_core::calibration::SensorKind::Magnetometer,
+                mag,
+                Default::default(),
+            ));
+            s.set_active(Some("cal-1".into()), Some(cal));
+            let batch: Vec<Sample> = (0..100).map(|i| sample(i as f64 * 1e-2)).collect();
+            s.set_data_board(sim.clone());
+            s.ingest(&batch);
+            assert_eq!(s.live.with_value(|l| l.mag_cal.samples()), 100);
+            assert!(s.recording_calibration().is_some());
+            // An x-io file: raw, in the live traces and for the recording.
+            let xio = "x-io NGIMU file".to_string();
+            s.set_recording(Recording::default(), None, xio.clone());
+            assert_eq!(s.data_board.get_untracked(), xio);
+            s.ingest_live_only(&batch);
+            assert_eq!(s.live.with_value(|l| l.mag_cal.samples()), 0);
+            assert!(s.recording_calibration().is_none());
+            assert!(s.recording_use().why.contains("was not applied"));
+            // Ticked on: applied; the next file forgets the tick.
+            s.set_cal_choice(Some(true));
+            s.ingest_live_only(&batch);
+            assert_eq!(s.live.with_value(|l| l.mag_cal.samples()), 100);
+            assert!(s.recording_calibration().is_some());
+            s.set_recording(Recording::default(), None, "PyShoe trial file".into());
+            assert_eq!(s.cal_choice.get_untracked(), None);
+            assert!(s.recording_calibration().is_none());
+        });
     }
 }
