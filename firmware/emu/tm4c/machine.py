@@ -317,6 +317,12 @@ class Machine:
         self.uc.mem_write(SRAM + word, v.to_bytes(4, "little"))
 
     def _ppb_read(self, offset, size):
+        if offset == 0x1004 and size == 4:  # DWT CYCCNT, the firmware's clock: the hot path
+            self._time_wait((self.cur_block, offset))
+            scs = self.scs
+            if scs.cyc_running:
+                return (self.clock.cycles - scs.cyc_base) & 0xFFFFFFFF
+            return scs.cyc_frozen
         if self.scs.is_time_source(offset & ~3):
             self._time_wait((self.cur_block, offset))
             v = self.scs.read(offset & ~3) & 0xFFFFFFFF
@@ -334,9 +340,11 @@ class Machine:
         c = self.clock
         prev = self.time_wait
         reads = self.reads
-        self.time_wait = (key, c.cycles, self.writes, reads)
-        if prev is None or prev[0] != key or prev[2] != self.writes or prev[3] != reads \
-                or c.cycles - prev[1] > POLL_WINDOW_CYCLES:
+        cyc = c.cycles
+        w = self.writes
+        self.time_wait = (key, cyc, w, reads)
+        if prev is None or prev[0] != key or prev[2] != w or prev[3] != reads \
+                or cyc - prev[1] > POLL_WINDOW_CYCLES:
             self.time_wait_step = TIME_WAIT_MIN_S
             return
         step = Clock.ticks_of(self.time_wait_step)
