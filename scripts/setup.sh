@@ -44,7 +44,9 @@ if [ "$want_firmware" = 1 ]; then
     log "python3 is missing: install it (Debian: apt-get install python3 python3-pip) for the firmware emulator"
   elif ! python3 -c "import sys, unicorn; sys.exit(unicorn.__version__ != '$UNICORN_VERSION')" 2>/dev/null; then
     log "installing unicorn $UNICORN_VERSION (PyPI) for the firmware emulator"
-    python3 -m pip install --quiet "unicorn==$UNICORN_VERSION"
+    if ! python3 -m pip install --quiet "unicorn==$UNICORN_VERSION"; then
+      log "pip could not install unicorn: install pip (Debian: apt-get install python3-pip) and rerun; the emulator tests will fail until then"
+    fi
   fi
 fi
 
