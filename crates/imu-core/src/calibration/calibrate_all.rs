@@ -15,6 +15,12 @@
 //!   calibrated frame is the body frame turned by a small rotation; the gyrometer calibrated against it, and the
 //!   accelerometer calibrated gyro-aided after it, land in that same frame.
 //!
+//! In the accelerometer-first order, once the gyrometer is in the accelerometer's frame, the magnetometer's own
+//! gauge is turned into it too (`frame_consistency::magnetometer_alignment`: the gyro's rotations between the
+//! poses carry the field from pose to pose); without that the field-norm gauge leaves it several degrees off
+//! (16 degrees of dip variation on the thesis's distortions, 0.05 after). Every set then carries the frame check
+//! (`frame_consistency::check_frames`, in `CalibrationSet::frame_check`) when the recording has two or more poses.
+//!
 //! A sensor the recording lacks is skipped; a step that fails is reported and the later steps go on with what is
 //! available (the gyrometer falls back to the gravity variant, then to the bias alone, when there is no
 //! magnetometer calibration). The gyrometer step also estimates the lag of the magnetometer and the accelerometer
@@ -23,12 +29,15 @@
 use crate::calibration::accel_calibration::{
     calibrate_accelerometer, AccelOptions, Formulation, DISTINCT_POSE_DEG, NORM_ONLY_MIN_POSES,
 };
+use crate::calibration::frame_consistency::{check_frames, magnetometer_alignment};
 use crate::calibration::gyro_calibration::{
     calibrate_gyrometer, estimate_delays, GyroOptions, GyroResult, GyroVariant, GRAVITY_MIN_POSES,
 };
 use crate::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use crate::calibration::static_detector::{detect_static, distinct_poses};
-use crate::calibration::{CalibrationError, CalibrationSet, Method, SensorCalibration, SensorKind};
+use crate::calibration::{
+    CalibrationError, CalibrationSet, Method, SensorCalibration, SensorKind, SensorModel,
+};
 use crate::io::recording::{Recording, RecordingError};
 use crate::progress::Progress;
 
@@ -335,12 +344,36 @@ pub fn calibrate_all(
                 };
                 order_reason = format!("{order_reason}; {frame}");
             }
+            let in_accel_frame = gyro
+                .as_ref()
+                .is_ok_and(|g| g.calibration.meta.method.contains("gravity"));
             record(
                 &mut set,
                 &mut steps,
                 SensorKind::Gyrometer,
                 gyro.map(|r| r.calibration),
             )?;
+            // 4. The magnetometer's field-norm gauge (a symmetric K) turned into the accelerometer's frame,
+            // through the gyro's rotations between the poses (`frame_consistency::magnetometer_alignment`).
+            if in_accel_frame {
+                if let Some((r, angle)) =
+                    magnetometer_alignment(rec, &set, &opts.accel.static_options)
+                {
+                    if let Some(m) = set.magnetometer.as_mut() {
+                        if let Ok(model) =
+                            SensorModel::try_new(m.model.t * r.transpose(), m.model.bias)
+                        {
+                            m.model = model;
+                            m.meta.notes.push_str(&format!(
+                                "; turned {angle:.2} deg into the accelerometer's frame (through the gyro's rotations between the still poses)"
+                            ));
+                            order_reason = format!(
+                                "{order_reason}; the magnetometer turned {angle:.2} deg into the accelerometer frame"
+                            );
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -407,6 +440,8 @@ pub fn calibrate_all(
             .unwrap_or(CalibrationError::NeedSensor("sensor"));
         return Err(first);
     }
+    // Whether the set's sensors agree on one body frame (needs two or more still poses).
+    set.frame_check = check_frames(rec, &set, &opts.accel.static_options).ok();
     Ok(AllResult {
         set,
         steps,

@@ -8,6 +8,7 @@
 //! invertible T, a plausible delay. Unknown fields are rejected (a misspelt `bais` must not silently drop a bias) except names
 //! starting with `x-`, which are free for extensions and ignored; `quality` is a free map of numbers.
 
+use crate::calibration::frame_consistency::FrameCheck;
 use crate::calibration::{
     CalibrationMeta, CalibrationSet, SensorCalibration, SensorDelay, SensorKind, SensorModel,
 };
@@ -22,13 +23,23 @@ pub const VERSION: u64 = 1;
 /// Largest file accepted, bytes.
 pub const MAX_BYTES: usize = 1_000_000;
 
-const TOP_FIELDS: [&str; 6] = [
+const TOP_FIELDS: [&str; 7] = [
     "version",
     "name",
     "board",
     "accelerometer",
     "gyrometer",
     "magnetometer",
+    "frame_check",
+];
+/// The fields of `frame_check` (`frame_consistency::FrameCheck`): counts, then angles in degrees.
+const FRAME_FIELDS: [&str; 6] = [
+    "moves",
+    "gravity_rms_deg",
+    "gravity_max_deg",
+    "dip_poses",
+    "dip_mean_deg",
+    "dip_spread_deg",
 ];
 const SENSOR_FIELDS: [&str; 11] = [
     "T",
@@ -136,6 +147,9 @@ struct FileOut<'a> {
     gyrometer: Option<SensorOut<'a>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     magnetometer: Option<SensorOut<'a>>,
+    /// Whether the sensors agree on one body frame (optional; `frame_consistency`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    frame_check: Option<&'a FrameCheck>,
 }
 
 fn sensor_out(kind: SensorKind, c: &SensorCalibration) -> SensorOut<'_> {
@@ -178,6 +192,7 @@ pub fn to_json(set: &CalibrationSet) -> String {
             .magnetometer
             .as_ref()
             .map(|c| sensor_out(SensorKind::Magnetometer, c)),
+        frame_check: set.frame_check.as_ref(),
     };
     // Serialising plain structs of numbers and strings cannot fail; keep a valid document regardless.
     serde_json::to_string_pretty(&file).unwrap_or_else(|_| "{\"version\": 1}".to_string())
@@ -254,7 +269,62 @@ pub fn from_json(text: &str) -> Result<CalibrationSet, CalibrationFileError> {
     if set.accelerometer.is_none() && set.gyrometer.is_none() && set.magnetometer.is_none() {
         return Err(CalibrationFileError::NoSensor);
     }
+    match top.get("frame_check") {
+        None | Some(Value::Null) => {}
+        Some(v) => set.frame_check = Some(frame_check(v)?),
+    }
     Ok(set)
+}
+
+/// The optional `frame_check` object: whole counts and finite, non-negative angles (the dip's three may be null
+/// or absent together, for a set without a magnetometer).
+fn frame_check(v: &Value) -> Result<FrameCheck, CalibrationFileError> {
+    let obj = v.as_object().ok_or(CalibrationFileError::WrongType {
+        path: "frame_check".into(),
+        found: type_name(v),
+        expected: "an object of the frame check's figures",
+    })?;
+    check_fields(obj, &FRAME_FIELDS, "frame_check")?;
+    let count = |key: &str| -> Result<usize, CalibrationFileError> {
+        match obj.get(key) {
+            None | Some(Value::Null) => Ok(0),
+            Some(x) => x
+                .as_u64()
+                .map(|n| n as usize)
+                .ok_or(CalibrationFileError::WrongType {
+                    path: format!("frame_check.{key}"),
+                    found: type_name(x),
+                    expected: "a whole number",
+                }),
+        }
+    };
+    let angle = |key: &str| -> Result<Option<f64>, CalibrationFileError> {
+        match obj.get(key) {
+            None | Some(Value::Null) => Ok(None),
+            Some(x) => match x.as_f64() {
+                Some(a) if a.is_finite() && a >= 0.0 && a <= 360.0 => Ok(Some(a)),
+                _ => Err(CalibrationFileError::WrongType {
+                    path: format!("frame_check.{key}"),
+                    found: type_name(x),
+                    expected: "an angle in degrees, 0 to 360",
+                }),
+            },
+        }
+    };
+    let need = |key: &'static str| -> Result<f64, CalibrationFileError> {
+        angle(key)?.ok_or(CalibrationFileError::Missing {
+            path: format!("frame_check.{key}"),
+            hint: "the frame check needs its gravity figures: remove frame_check, or write them",
+        })
+    };
+    Ok(FrameCheck {
+        moves: count("moves")?,
+        gravity_rms_deg: need("gravity_rms_deg")?,
+        gravity_max_deg: need("gravity_max_deg")?,
+        dip_poses: count("dip_poses")?,
+        dip_mean_deg: angle("dip_mean_deg")?,
+        dip_spread_deg: angle("dip_spread_deg")?,
+    })
 }
 
 fn clip(s: &str) -> String {
@@ -526,6 +596,7 @@ mod tests {
         CalibrationSet {
             name: "desk".into(),
             board: "TM4C123 + CJMCU-10DOF".into(),
+            frame_check: None,
             accelerometer: None,
             gyrometer: Some(SensorCalibration::new(
                 SensorKind::Gyrometer,
@@ -727,5 +798,47 @@ mod tests {
             }
         );
         assert_eq!(from_bytes(b"{\xff}"), Err(E::NotText { offset: 1 }));
+    }
+
+    /// The optional frame check round-trips; a file without it (every older file) loads with none; a set
+    /// without a magnetometer writes no dip; a wrong figure is named.
+    #[test]
+    fn the_frame_check_is_optional_and_checked() {
+        let mut s = set();
+        s.frame_check = Some(FrameCheck {
+            moves: 11,
+            gravity_rms_deg: 0.022,
+            gravity_max_deg: 0.04,
+            dip_poses: 12,
+            dip_mean_deg: Some(153.15),
+            dip_spread_deg: Some(0.031),
+        });
+        let text = to_json(&s);
+        assert!(
+            text.contains("\"frame_check\"") && text.contains("\"gravity_rms_deg\": 0.022"),
+            "{text}"
+        );
+        assert_eq!(from_json(&text).unwrap(), s);
+        s.frame_check = None;
+        let old = to_json(&s);
+        assert!(!old.contains("frame_check"));
+        assert_eq!(from_json(&old).unwrap().frame_check, None);
+        let gyro_only = r#"{"version":1,"gyrometer":{"T":[[1,0,0],[0,1,0],[0,0,1]],"bias":[0,0,0],"unit":"rad/s"},
+            "frame_check":{"moves":3,"gravity_rms_deg":0.5,"gravity_max_deg":0.9,"dip_poses":0,"dip_mean_deg":null,"dip_spread_deg":null}}"#;
+        let f = from_json(gyro_only).unwrap().frame_check.unwrap();
+        assert_eq!(
+            (f.moves, f.gravity_rms_deg, f.dip_spread_deg),
+            (3, 0.5, None)
+        );
+        let bad = gyro_only.replace("0.5,", "-1,");
+        assert!(from_json(&bad)
+            .unwrap_err()
+            .to_string()
+            .starts_with("frame_check.gravity_rms_deg is"));
+        let typo = gyro_only.replace("\"moves\"", "\"move\"");
+        assert!(from_json(&typo)
+            .unwrap_err()
+            .to_string()
+            .starts_with("frame_check.move is not a field"));
     }
 }

@@ -7,6 +7,7 @@ pub mod accel_calibration;
 pub mod calibrate_all;
 pub mod calibration_file;
 pub mod ellipsoid_fit;
+pub mod frame_consistency;
 pub mod gyro_calibration;
 pub mod gyro_ekf;
 pub mod live_mag_coverage;

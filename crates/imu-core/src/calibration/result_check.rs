@@ -133,6 +133,13 @@ pub fn failure(
     }
 }
 
+/// Why a whole calibration set visibly failed: its sensors do not agree on one body frame
+/// (`frame_consistency::FrameCheck`, kept in the set when it was checked), in one sentence, or `None`.
+pub fn set_failure(set: &crate::calibration::CalibrationSet) -> Option<String> {
+    let why = set.frame_check.as_ref()?.failure()?;
+    Some(format!("the sensors do not agree on one body frame: {why}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -246,6 +246,9 @@ pub struct CalibrationSet {
     pub accelerometer: Option<SensorCalibration>,
     pub gyrometer: Option<SensorCalibration>,
     pub magnetometer: Option<SensorCalibration>,
+    /// Whether the three sensors agree on one body frame (`frame_consistency`), when it was checked.
+    #[serde(default)]
+    pub frame_check: Option<crate::calibration::frame_consistency::FrameCheck>,
 }
 
 impl CalibrationSet {
