@@ -13,6 +13,7 @@ use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, 
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::calibration::mag_ekf::MagEkfStart;
 use imu_core::calibration::result_check::{failure, mag_noise_pct, MagFit};
+use imu_core::calibration::sensor_delay::{DelayOptions, GyroStamp};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
 use imu_core::io::import::import_any;
 use imu_core::Silent;
@@ -102,6 +103,18 @@ pub struct Args {
     /// (fig. 5.1: mag, gyro, gyro-aided accel) or accel-first (norm-only accel, mag, gyro against gravity).
     #[arg(long, value_enum, default_value = "auto")]
     pub order: OrderArg,
+    /// The instant a gyro sample stands for, in the inter-sensor delay: instant (the rate at its time stamp, as a
+    /// real sensor) or interval-mean (the mean over the sample interval before it, as the thesis's Eq. 6.1
+    /// simulations: `imu-lab simulate` tumble, rotations, static-poses).
+    #[arg(long, value_enum, default_value = "instant")]
+    pub gyro_stamp: GyroStampArg,
+}
+
+/// `--gyro-stamp`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GyroStampArg {
+    Instant,
+    IntervalMean,
 }
 
 /// Prints a calibration; `failed`: why it visibly failed (`result_check::failure`), printed first.
@@ -177,6 +190,13 @@ pub fn run(args: Args) -> Result<(), String> {
             VariantArg::Gravity => GyroVariant::Gravity,
             VariantArg::StaticBias => GyroVariant::StaticBias,
         },
+        delay: Some(DelayOptions {
+            gyro_stamp: match args.gyro_stamp {
+                GyroStampArg::Instant => GyroStamp::Instant,
+                GyroStampArg::IntervalMean => GyroStamp::IntervalMean,
+            },
+            ..DelayOptions::default()
+        }),
         ..Default::default()
     };
     let accel_opts = AccelOptions {

@@ -133,7 +133,8 @@ fn all_on_the_real_imucal_session() {
 }
 
 /// `all` on 12 still poses with a late magnetometer and accelerometer: it says which order ran and why, and
-/// prints the lags (the simulator's 15 ms and 7 ms, within 1 ms), which the file keeps.
+/// prints the lags (the simulator's 15 ms and 7 ms, within 1 ms, told that its gyro samples are interval
+/// means: read as instant samples they lead by half a sample, 2.5 ms), which the file keeps.
 #[test]
 fn all_says_the_order_and_the_delays() {
     let mut cfg = SimConfig::preset(Scenario::StaticPoses { n: 12 }, 2);
@@ -145,7 +146,16 @@ fn all_says_the_order_and_the_delays() {
     let rec = tmp("poses12.csv");
     std::fs::write(&rec, write_csv(&s.recording)).unwrap();
     let out = tmp("poses12.json");
-    let (ok, stdout, stderr) = run("all", &rec, &["--out", out.to_str().unwrap()]);
+    let (ok, stdout, stderr) = run(
+        "all",
+        &rec,
+        &[
+            "--out",
+            out.to_str().unwrap(),
+            "--gyro-stamp",
+            "interval-mean",
+        ],
+    );
     assert!(ok, "{stderr}");
     assert!(
         stdout.contains("order: accel-first: accelerometer first, because the recording holds 12 distinct still poses"),
@@ -281,7 +291,17 @@ fn visibly_failed_results_are_flagged() {
     let rot = tmp("rotations-only.csv");
     std::fs::write(&rot, write_csv(&simulate(&cfg).unwrap().recording)).unwrap();
     let out = tmp("rotations-only.json");
-    let (ok, stdout, stderr) = run("all", &rot, &["--out", out.to_str().unwrap()]);
+    // An Eq. 6.1 simulation: its gyro samples are interval means.
+    let (ok, stdout, stderr) = run(
+        "all",
+        &rot,
+        &[
+            "--out",
+            out.to_str().unwrap(),
+            "--gyro-stamp",
+            "interval-mean",
+        ],
+    );
     assert!(ok, "{stderr}");
     assert!(stdout.contains("FAILED: 79 % gaps"), "{stdout}");
     assert!(stdout.contains("FAILED: T_g mirrors the axes"), "{stdout}");
