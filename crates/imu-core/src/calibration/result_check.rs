@@ -72,6 +72,12 @@ pub fn failure(
     if !(model.t.iter().all(|x| x.is_finite()) && model.bias.iter().all(|x| x.is_finite())) {
         return Some("the solver returned numbers that are not finite".into());
     }
+    if (model.t - nalgebra::Matrix3::identity()).abs().max() < 1e-9 && model.bias.abs().max() < 1e-12 {
+        return Some(format!(
+            "the result does nothing (T is still the identity and the bias 0): applying it changes no {} reading",
+            kind.name()
+        ));
+    }
     match kind {
         SensorKind::Magnetometer => {
             let q = mag_fit?;
@@ -133,6 +139,21 @@ pub fn failure(
     }
 }
 
+/// How two calibrations of one sensor differ once the rotation gauge is set aside (K = T^-1 is fixed by norms
+/// only up to a rotation on the left, so K^T K is what the data determine): ||K_a^T K_a - K_b^T K_b||_F /
+/// ||K_b^T K_b||_F in percent, and the largest difference of the biases (the sensor's unit). `None` when a T is
+/// not invertible.
+pub fn gauge_difference(a: &SensorModel, b: &SensorModel) -> Option<(f64, f64)> {
+    let (ka, kb) = (a.t.try_inverse()?, b.t.try_inverse()?);
+    let (ga, gb) = (ka.transpose() * ka, kb.transpose() * kb);
+    let pct = (ga - gb).norm() / gb.norm() * 100.0;
+    let bias = (a.bias - b.bias).abs().max();
+    (pct.is_finite() && bias.is_finite()).then_some((pct, bias))
+}
+
+/// Below this K^T K difference (percent) two results are the same calibration up to a rotation.
+pub const SAME_UP_TO_ROTATION_PCT: f64 = 1.0;
+
 /// Why a whole calibration set visibly failed: its sensors do not agree on one body frame
 /// (`frame_consistency::FrameCheck`, kept in the set when it was checked), in one sentence, or `None`.
 pub fn set_failure(set: &crate::calibration::CalibrationSet) -> Option<String> {
@@ -168,9 +189,30 @@ mod tests {
 
     /// A magnetometer fit: within max(2 x noise, noise + 1.5) % and with gaps below 50 % passes; else the
     /// sentence says which.
+    /// A result that changes nothing is flagged for every sensor; T and the bias of a rotated K are the same
+    /// calibration up to the gauge.
+    #[test]
+    fn a_result_that_does_nothing_is_flagged_and_a_rotation_is_the_same() {
+        let id = SensorModel::identity();
+        for kind in [SensorKind::Magnetometer, SensorKind::Accelerometer] {
+            let why = failure(kind, Method::Thesis, &id, None, None).unwrap();
+            assert!(why.starts_with("the result does nothing"), "{why}");
+        }
+        let t = Matrix3::new(1.2, 0.05, 0.0, 0.05, 0.9, 0.02, 0.0, 0.02, 1.1);
+        let a = SensorModel::try_new(t, Vector3::new(3.0, -2.0, 1.0)).unwrap();
+        let r = nalgebra::Rotation3::from_euler_angles(0.1, -0.2, 0.3).into_inner();
+        // K' = R K, so T' = T R^T.
+        let b = SensorModel::try_new(t * r.transpose(), a.bias).unwrap();
+        let (pct, db) = gauge_difference(&b, &a).unwrap();
+        assert!(pct < 1e-10 && db == 0.0, "{pct} {db}");
+        let c = SensorModel::try_new(t * 1.02, a.bias).unwrap();
+        let (pct, _) = gauge_difference(&c, &a).unwrap();
+        assert!((pct - 3.9).abs() < 0.1, "{pct}");
+    }
+
     #[test]
     fn magnetometer_fit_and_gaps_decide() {
-        let m = SensorModel::identity();
+        let m = SensorModel::try_new(Matrix3::identity() * 1.01, Vector3::new(1.0, 0.0, 0.0)).unwrap();
         let mag = |fit, gaps, noise| {
             failure(
                 SensorKind::Magnetometer,
