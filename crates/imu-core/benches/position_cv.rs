@@ -13,6 +13,9 @@
 //! (still runs joined across moving gaps under `MIN_SWING_S`), the labels' and the Vicon foot speed's the
 //! same way; the raw runs are shown beside. Also: x-io's closed loops with the code defaults.
 
+#[path = "common/heading.rs"]
+#[allow(dead_code)]
+mod heading;
 #[path = "common/pyshoe_trials.rs"]
 mod trials;
 
@@ -42,6 +45,8 @@ struct Candidate {
     /// Filter start: alignment samples (0: the whole first still run), initial gyro bias from the start.
     align_samples: usize,
     gyro_bias_from_rest: bool,
+    /// Heading hold in stance (`TrackOptions::yaw_rate_hold_rad_s`), rad/s; `None`: off.
+    yaw_rate_hold_rad_s: Option<f64>,
 }
 
 impl Candidate {
@@ -59,6 +64,7 @@ impl Candidate {
             min_gap_s: self.min_gap_s,
             align_samples: self.align_samples,
             gyro_bias_from_rest: self.gyro_bias_from_rest,
+            yaw_rate_hold_rad_s: self.yaw_rate_hold_rad_s,
             noise: imu_core::navigation::zupt_eskf::EskfNoise {
                 zero_velocity_mps: self.zero_velocity_mps,
                 acc_mps2_per_sqrt_hz: self.acc_noise,
@@ -69,7 +75,7 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}",
+            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}",
             self.quantile,
             self.margin_decades,
             self.window_s,
@@ -79,7 +85,9 @@ impl Candidate {
             self.zero_velocity_mps,
             self.acc_noise,
             self.align_samples,
-            if self.gyro_bias_from_rest { "rest" } else { "0" }
+            if self.gyro_bias_from_rest { "rest" } else { "0" },
+            self.yaw_rate_hold_rad_s
+                .map_or("off".to_string(), |s| format!("{s:.2} rad/s"))
         )
     }
 }
@@ -97,6 +105,11 @@ struct Result1 {
     /// The detector's still runs before any gap is filled (`min_gap_s` 0).
     raw_runs: usize,
     gamma: f64,
+    /// Heading error at PyShoe's alignment point against least squares, deg; stride heading drift,
+    /// deg/min and deg/100 m (`common/heading.rs`).
+    heading_at_align_deg: f64,
+    drift_deg_per_min: f64,
+    drift_deg_per_100m: f64,
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -124,33 +137,39 @@ fn main() {
     // (always 0.75), thinned to keep the run short now that every track runs twice; `motion_decades` is
     // set from the measured separation of rest and walk windows (`examples/stance_diagnostics -- motion`).
     let (quantile, motion_decades) = (0.75, 2.0);
-    for &margin_decades in &[0.25, 0.5, 0.75, 1.0, 1.25] {
-        // The window must hold a stance at every pace: strides run to 1.5 s on these walks
-        // (2018-02-22), so 1 s windows (once in the grid) can miss one.
-        for &window_s in &[2.0, 3.0] {
-            for &min_still_s in &[0.02, 0.04] {
-                // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
-                // either: a 1280-candidate run, thinned to keep the run short).
-                for &min_gap_s in &[0.0, MIN_SWING_S] {
-                    for &zero_velocity_mps in &[0.01, 0.003] {
-                        for &acc_noise in &[0.01, 0.035] {
-                            // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
-                            // held-out session of the 640-candidate grid; thinned to keep the run short.
-                            for (align_samples, gyro_bias_from_rest) in [(20, false), (0, false)] {
-                                grid.push(Candidate {
-                                    quantile,
-                                    margin_decades,
-                                    window_s,
-                                    motion_decades,
-                                    min_still_s,
-                                    min_gap_s,
-                                    zero_velocity_mps,
-                                    acc_noise,
-                                    align_samples,
-                                    gyro_bias_from_rest,
-                                });
-                            }
-                        }
+    // Thinned to make room for the heading hold: the margins 0.25 / 1.25, the 3 s window and the
+    // accelerometer noise 0.01 were chosen by no held-out session of the 320-candidate grid (07037f0).
+    let acc_noise = 0.035;
+    let window_s = 2.0;
+    for &margin_decades in &[0.5, 0.75, 1.0] {
+        for &min_still_s in &[0.02, 0.04] {
+            // Off, or through gaps shorter than a swing (0.1 and 0.2 s were never chosen
+            // either: a 1280-candidate run, thinned to keep the run short).
+            for &min_gap_s in &[0.0, MIN_SWING_S] {
+                for &zero_velocity_mps in &[0.01, 0.003] {
+                    // A start-of-recording gyro bias (`gyro_bias_from_rest`) lost on every
+                    // held-out session of the 640-candidate grid; thinned to keep the run short.
+                    for (align_samples, gyro_bias_from_rest) in [(20, false), (0, false)] {
+                        // Heading hold in stance (a planted foot's world-vertical rate zero within
+                        // 0.5 / 0.2 / 0.1 rad/s per sample) was in the grid (192 candidates): out of
+                        // sample median 1.06, worst 2.06 (without: 1.07 / 2.13), but least squares
+                        // 0.0281 m (without: 0.0275), after the wait worst 2.73 (2.60), and the
+                        // choice on all 16 (0.5 rad/s) takes x-io's loops to 51 / 167 mm (48 / 136):
+                        // not kept, off.
+                        let yaw_rate_hold_rad_s = None;
+                        grid.push(Candidate {
+                            quantile,
+                            margin_decades,
+                            window_s,
+                            motion_decades,
+                            min_still_s,
+                            min_gap_s,
+                            zero_velocity_mps,
+                            acc_noise,
+                            align_samples,
+                            gyro_bias_from_rest,
+                            yaw_rate_hold_rad_s,
+                        });
                     }
                 }
             }
@@ -191,7 +210,16 @@ fn main() {
                 let (raw, _) = detect_stance_adaptive(acc, gyr, &rec.t_s, &raw_opts);
                 let (wrec, walk) = &waited[ti];
                 let w = track(wrec, None, &o, &mut Silent).expect("a track");
+                let h = heading::heading_report(
+                    &rec.t_s,
+                    &tr.position_m,
+                    &t.data.vicon_m,
+                    &tr.footfalls,
+                );
                 Result1 {
+                    heading_at_align_deg: h.at_align_deg,
+                    drift_deg_per_min: h.drift_deg_per_min,
+                    drift_deg_per_100m: h.drift_deg_per_100m,
                     score: score(&tr.position_m, &t.data.vicon_m),
                     waited: score(&w.position_m[walk.clone()], &t.data.vicon_m),
                     waited_onsets: w.summary.stance_periods,
@@ -280,10 +308,12 @@ fn main() {
         grid.len(),
         2 * grid.len() * all.len()
     );
-    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | stances / labelled | still runs / label runs | Vicon stances | gamma | after a {WAIT_S:.0} s wait: ratio, stances |");
-    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| trial | held-out choice | ours PyShoe-aligned m | ours least-squares m | PyShoe best m | ratio | heading at 0.8 m deg | drift deg/min | drift deg/100 m | stances / labelled | still runs / label runs | Vicon stances | gamma | after a {WAIT_S:.0} s wait: ratio, stances |");
+    println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut out_ratios = Vec::new();
     let mut out_waited = Vec::new();
+    // Out of sample: least-squares ARMSE and its ratio, |stride heading drift| (deg/min).
+    let (mut out_ls, mut out_ls_ratio, mut out_drift) = (Vec::new(), Vec::new(), Vec::new());
     // The walks whose footfalls are off the labels, with what the labels do not shape (`label_audit`).
     let mut audits = Vec::new();
     // Stance onsets within 10 % of the labels, on the walks (2018-02-09 is hand-carried, not a walk).
@@ -295,6 +325,11 @@ fn main() {
             let r = &results[c][t];
             let rt = ratio(c, t);
             out_ratios.push(rt);
+            out_ls.push(r.score.armse_least_squares_m);
+            out_ls_ratio.push(r.score.armse_least_squares_m / tr.info.best_error_m);
+            if r.drift_deg_per_min.is_finite() {
+                out_drift.push(r.drift_deg_per_min.abs());
+            }
             out_waited.push(waited_ratio(c, t));
             if tr.session != "2018-02-09" {
                 walks += 1;
@@ -306,13 +341,16 @@ fn main() {
                 }
             }
             println!(
-                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {} / {} | {} / {} | {} | {:.2e} | {:.2}, {} |",
+                "| {} | {} | {:.4} | {:.4} | {:.3} | {:.2} | {:+.2} | {:+.1} | {:+.1} | {} / {} | {} / {} | {} | {:.2e} | {:.2}, {} |",
                 tr.info.trial,
                 grid[c].label(),
                 r.score.armse_m,
                 r.score.armse_least_squares_m,
                 tr.info.best_error_m,
                 rt,
+                r.heading_at_align_deg,
+                r.drift_deg_per_min,
+                r.drift_deg_per_100m,
                 r.onsets,
                 labelled[t],
                 r.raw_runs,
@@ -327,10 +365,14 @@ fn main() {
     let worst = out_ratios.iter().cloned().fold(0.0, f64::max);
     let med = median(&mut out_ratios.clone());
     println!(
-        "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 1.2, worst <= 3); \
+        "out of sample: median ratio {med:.2}, worst {worst:.2} (goal: median <= 0.95, worst <= 2.0); \
+         least squares: median {:.4} m, median ratio {:.2}; median |heading drift| {:.1} deg/min; \
          after a {WAIT_S:.0} s wait before and after: median {:.2}, worst {:.2}; \
          stance onsets within 10 % of the labelled stances on {onsets_ok} of {walks} walking trials \
          (of the raw label runs: {raw_ok}; of the Vicon stances: {vicon_ok})",
+        median(&mut out_ls),
+        median(&mut out_ls_ratio),
+        median(&mut out_drift),
         median(&mut out_waited.clone()),
         out_waited.iter().cloned().fold(0.0, f64::max)
     );
@@ -380,6 +422,7 @@ fn main() {
         acc_noise: d.noise.acc_mps2_per_sqrt_hz,
         align_samples: d.align_samples,
         gyro_bias_from_rest: d.gyro_bias_from_rest,
+        yaw_rate_hold_rad_s: d.yaw_rate_hold_rad_s,
     };
     println!(
         "choice on all 16: {}; the code's defaults: {} ({})",
@@ -430,5 +473,35 @@ fn main() {
                 .as_ref()
                 .map_or(String::new(), |c| c.reason.clone())
         );
+    }
+    // x-io's CalInertialAndMag walks (calibrated magnetometer): the straight line's lateral deviation
+    // from its best straight line, the climbs, with the magnetometer off (the default) and on.
+    println!("| x-io walk | magnetometer | end point m | climb m | lateral RMS m | lateral max m | heading updates |");
+    println!("|---|---|---:|---:|---:|---:|---|");
+    for name in [
+        "straightLine_CalInertialAndMag.csv",
+        "stairsAndCorridor_CalInertialAndMag.csv",
+        "spiralStairs_CalInertialAndMag.csv",
+    ] {
+        let rec = trials::xio_cal_walk(name).expect("x-io fixture");
+        for mag in [false, true] {
+            let o = TrackOptions {
+                magnetometer: Some(mag),
+                ..TrackOptions::default()
+            };
+            let t = track(&rec, None, &o, &mut Silent).expect("a track");
+            let (rms, max) = heading::lateral_deviation(&t.position_m);
+            println!(
+                "| {name} | {} | {:.3} | {:.3} | {rms:.3} | {max:.3} | {} |",
+                if mag { "on" } else { "off" },
+                t.summary.end_to_start_m,
+                t.summary.climb_m,
+                if mag {
+                    t.summary.heading.to_string()
+                } else {
+                    "-".to_string()
+                }
+            );
+        }
     }
 }

@@ -4,16 +4,16 @@
 //! the score. And the x-io walks: end point, lateral deviation of the straight line.
 //!
 //! `cargo run --release -p imu-core --example heading_drift` with the track defaults; env knobs to try a
-//! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `BGW=` gyro bias
-//! random walk, `BG0=` initial gyro-bias sigma (rad/s), `MAG=1` (x-io: magnetometer heading updates),
+//! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
+//! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
+#[path = "../benches/common/heading.rs"]
+mod heading;
 #[path = "../benches/common/pyshoe_trials.rs"]
 #[allow(dead_code)]
 mod trials;
-#[path = "../benches/common/heading.rs"]
-mod heading;
 
 use imu_core::navigation::position::{track, TrackOptions};
 use imu_core::navigation::pyshoe_score::score;
@@ -29,11 +29,17 @@ fn options() -> TrackOptions {
         o.zero_rate = s > 0.0;
         o.noise.zero_rate_rad_s = s;
     }
+    if let Some(s) = env_f("YAW") {
+        o.yaw_rate_hold_rad_s = (s > 0.0).then_some(s);
+    }
     if let Some(s) = env_f("BGW") {
         o.noise.gyr_bias_walk = s;
     }
     if let Some(s) = env_f("BG0") {
         o.gyr_bias_floor_rad_s = s;
+    }
+    if let Some(b) = env_f("BREST") {
+        o.gyro_bias_from_rest = b > 0.0;
     }
     if let Some(m) = env_f("MAG") {
         o.magnetometer = Some(m > 0.0);
@@ -46,11 +52,20 @@ fn main() -> Result<(), String> {
     let o = options();
     let mut tsv = String::from("trial\tt_s\twalked_m\terror_deg\n");
     let mut series = Vec::new();
-    println!("| trial | s | walked m | strides | heading at 0.8 m deg | stride heading RMS deg | drift deg/min | drift deg/100 m | ours PyShoe-aligned m | least squares m | PyShoe best m | ratio |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| trial | s | walked m | strides | heading at 0.8 m deg | stride heading RMS deg | drift deg/min | drift deg/100 m | turned deg | deg per turn | ours PyShoe-aligned m | least squares m | PyShoe best m | ratio |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut ratios = Vec::new();
     for t in &all {
-        let rec = &t.data.recording;
+        let mut uniform = t.data.recording.clone();
+        if env_f("DT") == Some(1.0) {
+            let n = uniform.len();
+            let step = (uniform.t_s[n - 1] - uniform.t_s[0]) / (n - 1) as f64;
+            let t0 = uniform.t_s[0];
+            for (k, ts) in uniform.t_s.iter_mut().enumerate() {
+                *ts = t0 + k as f64 * step;
+            }
+        }
+        let rec = &uniform;
         let tr = track(rec, None, &o, &mut Silent).map_err(|e| e.to_string())?;
         let h = heading::heading_report(&rec.t_s, &tr.position_m, &t.data.vicon_m, &tr.footfalls);
         let s = score(&tr.position_m, &t.data.vicon_m);
@@ -58,7 +73,7 @@ fn main() -> Result<(), String> {
         let ratio = s.armse_m / t.info.best_error_m;
         ratios.push(ratio);
         println!(
-            "| {} | {:.0} | {:.1} | {} | {:+.2} | {:.2} | {:+.2} | {:+.2} | {:.4} | {:.4} | {:.3} | {:.2} |",
+            "| {} | {:.0} | {:.1} | {} | {:+.2} | {:.2} | {:+.2} | {:+.2} | {:+.0} | {:+.2} | {:.4} | {:.4} | {:.3} | {:.2} |",
             t.info.trial,
             rec.t_s.last().copied().unwrap_or(0.0),
             walked,
@@ -67,6 +82,8 @@ fn main() -> Result<(), String> {
             h.rms_deg,
             h.drift_deg_per_min,
             h.drift_deg_per_100m,
+            h.strides.last().map_or(0.0, |s| s.turned_deg),
+            h.per_turn_deg,
             s.armse_m,
             s.armse_least_squares_m,
             t.info.best_error_m,
@@ -120,6 +137,24 @@ fn xio(o: &TrackOptions) -> Result<(), String> {
             .recording;
         let t = track(&rec, None, o, &mut Silent).map_err(|e| e.to_string())?;
         let (rms, max) = heading::lateral_deviation(&t.position_m);
+        if env_f("MAGDIAG") == Some(1.0) {
+            mag_diag(&rec, o)?;
+        }
+        if env_f("STRIDES") == Some(1.0) {
+            // Each stride's direction, deg, and the footfall's position, m.
+            let mids: Vec<usize> = t.footfalls.iter().map(|r| (r.start + r.end) / 2).collect();
+            for w in mids.windows(2) {
+                let d = (t.position_m[w[1]] - t.position_m[w[0]]).xy();
+                println!(
+                    "  stride at {:.1} s: {:+.1} deg, {:.2} m; at ({:.2}, {:.2})",
+                    t.t_s[w[1]],
+                    d.y.atan2(d.x).to_degrees(),
+                    d.norm(),
+                    t.position_m[w[1]].x,
+                    t.position_m[w[1]].y
+                );
+            }
+        }
         println!(
             "x-io {name}: {}; lateral deviation from the best straight line RMS {rms:.3} m, max {max:.3} m",
             t.summary
@@ -164,4 +199,53 @@ fn svg(series: &[(String, Vec<heading::StrideHeading>)]) -> String {
     }
     out.push_str("</svg>\n");
     out
+}
+
+/// Each still run's world-frame field (norm, dip, heading, heading scatter) with the forward filter's
+/// attitude, against the start's.
+fn mag_diag(rec: &imu_core::Recording, o: &TrackOptions) -> Result<(), String> {
+    use imu_core::navigation::mag_heading::MagReference;
+    use imu_core::navigation::stance_detector::{detect_stances, still_runs};
+    let (acc, gyr) = (
+        rec.acc().map_err(|e| e.to_string())?,
+        rec.gyr().map_err(|e| e.to_string())?,
+    );
+    let mag = rec.mag.as_deref().ok_or("no magnetometer")?;
+    let det = detect_stances(acc, gyr, &rec.t_s, &o.stance());
+    let eo = imu_core::navigation::zupt_eskf::EskfOptions {
+        noise: o.noise,
+        ..Default::default()
+    };
+    let out = imu_core::navigation::zupt_eskf::run(
+        &rec.t_s,
+        acc,
+        gyr,
+        None,
+        &det.still,
+        &eo,
+        &mut |_| true,
+    )
+    .ok_or("cancelled")?;
+    for r in still_runs(&det.still) {
+        let ms: Vec<MagReference> = r
+            .clone()
+            .filter_map(|k| MagReference::from_body(&out.orientation[k], &mag[k]))
+            .collect();
+        let n = ms.len().max(1) as f64;
+        let norm = ms.iter().map(|m| m.norm_ut).sum::<f64>() / n;
+        let dip = ms.iter().map(|m| m.dip_rad).sum::<f64>() / n;
+        let h0 = ms.first().map_or(0.0, |m| m.heading_rad);
+        let hs: Vec<f64> = ms.iter().map(|m| m.heading_rad).collect();
+        let hmin = hs.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hmax = hs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        println!(
+            "  still {:.2}-{:.2} s: |m| {norm:.2} uT, dip {:.2} deg, heading {:.1} deg (range {:.1})",
+            rec.t_s[r.start],
+            rec.t_s[r.end - 1],
+            dip.to_degrees(),
+            h0.to_degrees(),
+            (hmax - hmin).to_degrees()
+        );
+    }
+    Ok(())
 }

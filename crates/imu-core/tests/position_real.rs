@@ -356,7 +356,9 @@ fn xio_stairs_climb_and_straight_line() {
         t.summary.heading_note().is_some(),
         "no magnetometer: heading is unobservable"
     );
-    // With the magnetometer (x-io's are calibrated): heading updates are applied where the field is clean.
+    // With the magnetometer (x-io's files are calibrated): one judgement per still run, and the corridor's
+    // field is disturbed (its norm runs 13-69 uT against 32 uT at the start), so the gate refuses nearly
+    // every stance and the track is no worse than without it.
     let m = track(
         &rec,
         None,
@@ -368,16 +370,14 @@ fn xio_stairs_climb_and_straight_line() {
     )
     .unwrap();
     let sm = straightness(&m.position_m).unwrap();
+    let h = m.summary.heading;
     println!(
-        "straight line with magnetometer heading: {} updates, straightness {:.1}%",
-        m.summary.heading_updates,
+        "straight line with the magnetometer: {h}, straightness {:.1}%",
         100.0 * sm
     );
-    assert!(m.summary.heading_updates > 100);
-    assert_eq!(
-        m.summary.heading_note(),
-        None,
-        "heading came from the magnetometer"
-    );
+    assert_eq!(h.taken + h.refused(), m.summary.stances);
+    assert!(h.norm_off > h.refused() / 2, "{h}");
+    assert_eq!(m.summary.heading_updates, h.taken);
+    assert!(sm <= s + 1e-3, "with the magnetometer {sm}, without {s}");
     assert!(sm < 0.05, "straightness with magnetometer {sm}");
 }

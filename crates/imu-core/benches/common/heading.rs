@@ -17,6 +17,9 @@ pub struct StrideHeading {
     pub walked_m: f64,
     /// Track stride direction minus truth stride direction after PyShoe's alignment, deg.
     pub error_deg: f64,
+    /// The truth's heading turned since the first stride (signed, counter-clockwise in PyShoe's frame,
+    /// unwrapped), deg.
+    pub turned_deg: f64,
 }
 
 /// Heading figures of one track.
@@ -31,6 +34,9 @@ pub struct HeadingReport {
     pub drift_deg_per_100m: f64,
     /// RMS of the stride heading errors, deg.
     pub rms_deg: f64,
+    /// Slope of the stride heading error over the truth's heading turned, deg per 360 deg turned (a gyro
+    /// scale error shows here, a bias over time).
+    pub per_turn_deg: f64,
 }
 
 fn wrap_deg(a: f64) -> f64 {
@@ -75,6 +81,8 @@ pub fn heading_report(
         .collect();
     let mut strides = Vec::new();
     let mut walked = 0.0;
+    let mut last_dir: Option<f64> = None;
+    let mut turned = 0.0;
     for w in mids.windows(2) {
         let (a, b) = (w[0], w[1]);
         let dv = (vicon_m[b] - vicon_m[a]).xy();
@@ -84,21 +92,29 @@ pub fn heading_report(
             continue;
         }
         let e = (dv.x * de.y - dv.y * de.x).atan2(dv.dot(&de)).to_degrees();
+        let dir = dv.y.atan2(dv.x).to_degrees();
+        if let Some(l) = last_dir {
+            turned += wrap_deg(dir - l);
+        }
+        last_dir = Some(dir);
         strides.push(StrideHeading {
             t_s: t_s[b],
             walked_m: walked,
             error_deg: e,
+            turned_deg: turned,
         });
     }
     let t: Vec<f64> = strides.iter().map(|s| s.t_s / 60.0).collect();
     let d: Vec<f64> = strides.iter().map(|s| s.walked_m / 100.0).collect();
     let e: Vec<f64> = strides.iter().map(|s| s.error_deg).collect();
+    let turn: Vec<f64> = strides.iter().map(|s| s.turned_deg / 360.0).collect();
     let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
     HeadingReport {
         at_align_deg: wrap_deg((s.yaw_rad - ls.yaw_rad).to_degrees()),
         drift_deg_per_min: slope(&t, &e),
         drift_deg_per_100m: slope(&d, &e),
         rms_deg: rms,
+        per_turn_deg: slope(&turn, &e),
         strides,
     }
 }
@@ -110,7 +126,11 @@ pub fn lateral_deviation(track_m: &[Vector3<f64>]) -> (f64, f64) {
     if n < 2 {
         return (0.0, 0.0);
     }
-    let c = track_m.iter().map(|p| p.xy()).sum::<nalgebra::Vector2<f64>>() / n as f64;
+    let c = track_m
+        .iter()
+        .map(|p| p.xy())
+        .sum::<nalgebra::Vector2<f64>>()
+        / n as f64;
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
     for p in track_m {
         let d = p.xy() - c;

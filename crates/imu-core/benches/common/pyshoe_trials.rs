@@ -105,6 +105,19 @@ pub fn xio_walk(name: &str) -> Result<imu_core::Recording, String> {
         .recording)
 }
 
+/// Reads x-io's CalInertialAndMag walk `name` from `tests/fixtures/xio-gait` (x-io's own calibration
+/// applied, magnetometer included).
+pub fn xio_cal_walk(name: &str) -> Result<imu_core::Recording, String> {
+    let path = format!(
+        "{}/../../tests/fixtures/xio-gait/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{path}: {e}"))?;
+    Ok(imu_core::io::import::xio::read_cal_inertial_and_mag(&text)
+        .map_err(|e| format!("{path}: {e}"))?
+        .recording)
+}
+
 /// One stance that one side has and the other lacks (`label_audit`).
 pub struct Unmatched {
     /// Start, s of `t_s`, and length, s (printed by `examples/stance_diagnostics`, not the bench).

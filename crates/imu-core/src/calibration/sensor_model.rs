@@ -91,6 +91,15 @@ pub enum CalibrationError {
     Recording(#[from] RecordingError),
 }
 
+impl From<crate::math::pso::PsoError> for CalibrationError {
+    fn from(e: crate::math::pso::PsoError) -> Self {
+        match e {
+            crate::math::pso::PsoError::Degenerate(s) => CalibrationError::Degenerate(s),
+            crate::math::pso::PsoError::Cancelled => CalibrationError::Cancelled,
+        }
+    }
+}
+
 /// The error model of a sensor: measured = T . true + bias (Eq. 4.13 for the accelerometer, where `true` is the
 /// specific force a - g; Eq. 4.20 for the gyrometer; Eq. 4.26 for the magnetometer). Both in the sensor's SI unit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

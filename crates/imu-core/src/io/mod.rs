@@ -4,3 +4,4 @@
 pub mod import;
 pub mod recording;
 pub mod recording_csv;
+pub mod truth;

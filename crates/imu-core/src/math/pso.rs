@@ -5,11 +5,20 @@
 //! usual way: the position moves by the *new* velocity (Eq. 5.49 prints v(t), which would leave the first step at
 //! zero velocity), and positions are clamped to the bounds (the thesis only says the solution area is +-2).
 
-use crate::calibration::CalibrationError;
 use crate::progress::Progress;
 use nalgebra::DVector;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use thiserror::Error;
+
+/// Why the swarm could not run (`calibration` turns it into its `CalibrationError`).
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum PsoError {
+    #[error("the data cannot determine the calibration: {0}")]
+    Degenerate(String),
+    #[error("the calibration was cancelled")]
+    Cancelled,
+}
 
 /// Settings of the swarm (5.6). The defaults are the thesis's: 1000 particles, constant weights.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,10 +96,10 @@ pub fn pso_minimize(
     bounds: &PsoBounds,
     opts: &PsoOptions,
     progress: &mut dyn Progress,
-) -> Result<PsoReport, CalibrationError> {
+) -> Result<PsoReport, PsoError> {
     let n = bounds.lower.len();
     if n == 0 || bounds.upper.len() != n || opts.particles == 0 {
-        return Err(CalibrationError::Degenerate(
+        return Err(PsoError::Degenerate(
             "the particle swarm needs at least one variable and one particle".into(),
         ));
     }
@@ -99,7 +108,7 @@ pub fn pso_minimize(
             || !bounds.lower[d].is_finite()
             || !bounds.upper[d].is_finite()
     }) {
-        return Err(CalibrationError::Degenerate(
+        return Err(PsoError::Degenerate(
             "the particle swarm's bounds are not a finite box (lower above upper)".into(),
         ));
     }
@@ -184,7 +193,7 @@ pub fn pso_minimize(
             (it + 1) as f64 / opts.iterations as f64,
             &format!("PSO iteration {}/{}", it + 1, opts.iterations),
         ) {
-            return Err(CalibrationError::Cancelled);
+            return Err(PsoError::Cancelled);
         }
         if gcost == 0.0 || stalled >= opts.stall_iterations {
             break;
@@ -192,7 +201,7 @@ pub fn pso_minimize(
     }
     // Step 6: the global best.
     if !gcost.is_finite() {
-        return Err(CalibrationError::Degenerate(
+        return Err(PsoError::Degenerate(
             "the cost is not finite anywhere the swarm looked: check the data".into(),
         ));
     }
@@ -291,7 +300,7 @@ mod tests {
         let b = PsoBounds::symmetric(2.0, DVector::zeros(2));
         let mut stop = |_: f64, _: &str| false;
         let e = pso_minimize(&sphere, &b, &PsoOptions::default(), &mut stop).unwrap_err();
-        assert_eq!(e, CalibrationError::Cancelled);
+        assert_eq!(e, PsoError::Cancelled);
         let bad = PsoBounds {
             lower: DVector::from_element(2, 1.0),
             upper: DVector::from_element(2, -1.0),
@@ -299,7 +308,7 @@ mod tests {
         };
         assert!(matches!(
             pso_minimize(&sphere, &bad, &PsoOptions::default(), &mut Silent),
-            Err(CalibrationError::Degenerate(_))
+            Err(PsoError::Degenerate(_))
         ));
         let nan = |_: &[f64]| f64::NAN;
         assert!(pso_minimize(

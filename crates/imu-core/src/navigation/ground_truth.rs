@@ -5,44 +5,10 @@
 //! The headline is the source's own figure (for PyShoe: `pyshoe_score`, one-point alignment at 0.8 m,
 //! 2-D ARMSE); least squares over every sample is given beside it, labelled, because it is kinder.
 
+pub use crate::io::truth::{GroundTruth, TruthSource};
 use crate::navigation::pyshoe_score::{self, PyShoeScore};
 use nalgebra::Vector3;
-use serde::{Deserialize, Serialize};
 use thiserror::Error;
-
-/// Whose truth it is, which fixes how a track is scored against it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TruthSource {
-    /// PyShoe (Wagstaff et al. 2020) Vicon positions, in PyShoe's reflected frame (`pyshoe_score`).
-    PyShoeVicon,
-}
-
-impl TruthSource {
-    /// The name of the source, for the user.
-    pub fn name(self) -> &'static str {
-        match self {
-            TruthSource::PyShoeVicon => "PyShoe Vicon",
-        }
-    }
-
-    /// How the headline figure is computed, for the user.
-    pub fn metric(self) -> &'static str {
-        match self {
-            TruthSource::PyShoeVicon => {
-                "PyShoe's ARMSE (its one-point alignment 0.8 m from the start, 2-D)"
-            }
-        }
-    }
-}
-
-/// Truth positions, one per sample of the recording they came with.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GroundTruth {
-    pub source: TruthSource,
-    /// Position of the sensor at each sample, in the source's own frame, m.
-    pub position_m: Vec<[f64; 3]>,
-}
 
 /// Why a track cannot be compared with the truth.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -84,23 +50,8 @@ impl TruthComparison {
     }
 }
 
+/// Scoring lives here, beside the scores it uses; the type itself is the importers' (`io::truth`).
 impl GroundTruth {
-    /// PyShoe Vicon truth from its positions (PyShoe's frame, m).
-    pub fn pyshoe(vicon_m: &[Vector3<f64>]) -> Self {
-        GroundTruth {
-            source: TruthSource::PyShoeVicon,
-            position_m: vicon_m.iter().map(|p| [p.x, p.y, p.z]).collect(),
-        }
-    }
-
-    pub fn len(&self) -> usize {
-        self.position_m.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.position_m.is_empty()
-    }
-
     /// Scores `track_m` (right-handed, z up, one position per sample of the recording) as the source
     /// scores, and returns both in one right-handed frame for plotting.
     pub fn compare(&self, track_m: &[Vector3<f64>]) -> Result<TruthComparison, TruthError> {

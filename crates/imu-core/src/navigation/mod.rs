@@ -4,8 +4,10 @@
 
 pub mod adaptive_threshold;
 pub mod drift_budget;
+pub mod error_state;
 pub mod ground_truth;
 pub mod level_floor;
+pub mod mag_heading;
 pub mod motion_mode;
 pub mod position;
 pub mod pyshoe_score;

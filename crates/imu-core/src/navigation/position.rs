@@ -8,6 +8,7 @@ use crate::math::quadrature::Rule;
 use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdChoice};
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::level_floor::LevelFloorOptions;
+use crate::navigation::mag_heading::MagCounts;
 use crate::navigation::stance_detector::{
     detect_stances, stance_onsets, Detector, StanceDetection, StanceOptions, MIN_SWING_S,
 };
@@ -84,6 +85,9 @@ pub struct TrackOptions {
     pub noise: EskfNoise,
     /// Zero-angular-rate pseudo-measurement while still (off by default: a foot rolls while in stance).
     pub zero_rate: bool,
+    /// Heading hold in stance, rad/s (`EskfOptions::yaw_rate_hold_rad_s`); `None`: off.
+    #[serde(default)]
+    pub yaw_rate_hold_rad_s: Option<f64>,
     /// Floor of the initial gyro-bias uncertainty, rad/s (raised to the initial estimate's own scatter).
     pub gyr_bias_floor_rad_s: f64,
     /// Initial alignment over at most this many samples of the first still run; 0: all of it
@@ -136,6 +140,7 @@ impl Default for TrackOptions {
                 ..EskfNoise::default()
             },
             zero_rate: false,
+            yaw_rate_hold_rad_s: None,
             gyr_bias_floor_rad_s: EskfOptions::default().init_gyr_bias_rad_s,
             // The whole first still run and a zero initial gyro bias (as PyShoe): the leave-one-session-out
             // choice (`benches/position_cv.rs`); the mean rate of a foot's "still" start is no bias.
@@ -235,8 +240,12 @@ pub struct TrackSummary {
     /// Whether the track is RTS-smoothed (forward-backward, offline) or forward-only.
     #[serde(default)]
     pub smoothed: bool,
-    /// Magnetometer heading updates applied (0 when heading is unobservable: no clean magnetometer).
+    /// Magnetometer heading updates applied, one per clean stance (0 when heading is unobservable: no
+    /// clean magnetometer).
     pub heading_updates: usize,
+    /// The magnetometer's stances: updates taken and stances refused, by reason (all zero without one).
+    #[serde(default)]
+    pub heading: MagCounts,
     /// Level-floor height updates applied, one per still sample once its floor is known (0 when off or
     /// for the thesis pipeline).
     #[serde(default)]
@@ -260,7 +269,7 @@ impl std::fmt::Display for TrackSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {} heading updates, {} level-floor height updates (one per still sample on a known floor); drift budget{}: {}",
+            "{} ({}): distance travelled {:.3} m, end point {:.3} m from the start, climb {:.3} m over {:.1} s, {} still runs ({:.0}% still), {} stances once runs closer than a swing ({} s) are joined, {}, {} level-floor height updates (one per still sample on a known floor); drift budget{}: {}",
             self.method.as_str(),
             if self.smoothed { "smoothed forward-backward" } else { "forward only" },
             self.distance_m,
@@ -271,7 +280,7 @@ impl std::fmt::Display for TrackSummary {
             100.0 * self.stance_fraction,
             self.stance_periods,
             MIN_SWING_S,
-            self.heading_updates,
+            self.heading,
             self.height_resets,
             match self.method {
                 TrackMethod::Zupt => " of free integration (what each stride's zero-velocity updates bound)",
@@ -335,11 +344,12 @@ pub fn track(
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
-    let (position_m, velocity_mps, heading_updates, height_resets, smoothed) = match opts.method {
+    let (position_m, velocity_mps, heading, height_resets, smoothed) = match opts.method {
         TrackMethod::Zupt => {
             let eo = EskfOptions {
                 noise: opts.noise,
                 zero_rate: opts.zero_rate,
+                yaw_rate_hold_rad_s: opts.yaw_rate_hold_rad_s,
                 init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
                 align_samples: opts.align_samples,
                 gyro_bias_from_rest: opts.gyro_bias_from_rest,
@@ -358,7 +368,7 @@ pub fn track(
                 Some(o) => (
                     o.position_m,
                     o.velocity_mps,
-                    o.heading_updates,
+                    o.heading,
                     o.height_updates,
                     o.smoothed,
                 ),
@@ -378,7 +388,13 @@ pub fn track(
                 ..ThesisOptions::default()
             };
             let out = thesis_track(&rec.t_s, acc, gyr, init.clone(), &to)?;
-            (out.position_m, out.velocity_mps, 0, 0, false)
+            (
+                out.position_m,
+                out.velocity_mps,
+                MagCounts::default(),
+                0,
+                false,
+            )
         }
     };
     progress.report(1.0, "done");
@@ -400,7 +416,8 @@ pub fn track(
         stance_periods: footfalls.len(),
         threshold: Some(threshold),
         smoothed,
-        heading_updates,
+        heading_updates: heading.taken,
+        heading,
         height_resets,
         drift_budget: drift_budget(&inputs, 1.0),
     };

@@ -16,20 +16,18 @@
 //! The generic `ekf.rs` (5.3.3) works on dense dynamic matrices; this filter is fixed-size and exploits
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
+pub use crate::navigation::error_state::Cov15;
+use crate::navigation::error_state::{
+    phi_left_rows, rows, transpose15, HRow, History, StepRecord, UpdateRecord, BA, BG, M3, MAX_M,
+    P, TH, V,
+};
 use crate::navigation::level_floor::{LevelFloor, LevelFloorOptions};
-use crate::navigation::rts_smoother::{self, StepRecord, UpdateRecord};
+pub use crate::navigation::mag_heading::MagReference;
+use crate::navigation::mag_heading::{self, MagCounts, MagGate, StanceField, Verdict};
+use crate::navigation::rts_smoother;
 use crate::navigation::strapdown::{self, NavState};
-use nalgebra::{SMatrix, SVector, UnitQuaternion, Vector3};
+use nalgebra::{SVector, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
-
-/// 15 x 15 covariance.
-pub type Cov15 = SMatrix<f64, 15, 15>;
-
-pub(crate) const P: usize = 0;
-pub(crate) const V: usize = 3;
-pub(crate) const TH: usize = 6;
-pub(crate) const BA: usize = 9;
-pub(crate) const BG: usize = 12;
 
 /// Noise figures of the filter.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,10 +81,15 @@ pub struct EskfOptions {
     pub init_attitude_rad: f64,
     pub init_acc_bias_mps2: f64,
     pub init_gyr_bias_rad_s: f64,
-    /// A magnetometer sample is "clean" when its norm is within this fraction of the reference norm ...
-    pub mag_norm_tolerance: f64,
-    /// ... and its dip angle within this many rad of the reference dip.
-    pub mag_dip_tolerance_rad: f64,
+    /// When a stance's magnetometer field is clean enough for a heading update (`mag_heading`).
+    #[serde(default)]
+    pub mag_gate: MagGate,
+    /// Heading hold in stance: the world-frame vertical rate of a planted foot is zero (it rolls and
+    /// pitches about horizontal axes, it does not yaw), a pseudo-measurement 0 = [R (w_m - b_g)]_z + n
+    /// with this standard deviation, rad/s; it observes the vertical gyro bias, which zero-velocity
+    /// updates alone leave free (the heading drift). `None`: off.
+    #[serde(default)]
+    pub yaw_rate_hold_rad_s: Option<f64>,
     /// Level-floor height constraint at stances (`level_floor.rs`); `None`: off.
     #[serde(default)]
     pub level_floor: Option<LevelFloorOptions>,
@@ -115,40 +118,13 @@ impl Default for EskfOptions {
             init_attitude_rad: 0.5_f64.to_radians(),
             init_acc_bias_mps2: 0.02,
             init_gyr_bias_rad_s: 0.05_f64.to_radians(),
-            mag_norm_tolerance: 0.05,
-            mag_dip_tolerance_rad: 5.0_f64.to_radians(),
+            mag_gate: MagGate::default(),
+            yaw_rate_hold_rad_s: None,
             level_floor: None,
             smooth: false,
             align_samples: 0,
             gyro_bias_from_rest: false,
         }
-    }
-}
-
-/// The Earth field as seen at the start: its heading, norm and dip in the world frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MagReference {
-    /// Heading of the horizontal field component, rad, counter-clockwise from world x.
-    pub heading_rad: f64,
-    /// |m|, uT.
-    pub norm_ut: f64,
-    /// Dip: angle of the field below the horizontal, rad.
-    pub dip_rad: f64,
-}
-
-impl MagReference {
-    /// The reference from a body-frame field `mag_ut` seen with attitude `q`.
-    pub fn from_body(q: &UnitQuaternion<f64>, mag_ut: &Vector3<f64>) -> Option<Self> {
-        let m = q * mag_ut;
-        let h = m.x.hypot(m.y);
-        if m.norm().is_nan() || m.norm() <= 0.0 || h < 1e-9 {
-            return None;
-        }
-        Some(MagReference {
-            heading_rad: m.y.atan2(m.x),
-            norm_ut: m.norm(),
-            dip_rad: (-m.z).atan2(h),
-        })
     }
 }
 
@@ -176,52 +152,10 @@ pub struct ZuptEskf {
     pub(crate) record: Option<Vec<UpdateRecord>>,
 }
 
-/// A 3 x 3 matrix as row arrays (plain loops stay fast whatever the optimisation level, e.g. the
-/// size-optimised wasm build).
-pub(crate) type M3 = [[f64; 3]; 3];
-
-fn rows(m: &nalgebra::Matrix3<f64>) -> M3 {
-    [
-        [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
-        [m[(1, 0)], m[(1, 1)], m[(1, 2)]],
-        [m[(2, 0)], m[(2, 1)], m[(2, 2)]],
-    ]
-}
-
-/// x <- Phi x for one 15-vector, Phi = I + F dt of the error dynamics (dp' = dv,
-/// dv' = -[f]x dtheta - R db_a, dtheta' = -R db_g). Order matters: each block uses blocks not yet updated.
-#[inline]
-pub(crate) fn phi_vec(x: &mut [f64], r: &M3, fs: &M3, dt: f64) {
-    for i in 0..3 {
-        x[P + i] += dt * x[V + i];
-    }
-    for i in 0..3 {
-        let mut a = 0.0;
-        for k in 0..3 {
-            a += fs[i][k] * x[TH + k] + r[i][k] * x[BA + k];
-        }
-        x[V + i] -= dt * a;
-    }
-    for i in 0..3 {
-        let mut a = 0.0;
-        for k in 0..3 {
-            a += r[i][k] * x[BG + k];
-        }
-        x[TH + i] -= dt * a;
-    }
-}
-
 /// Columns of `m` in place: m <- Phi m.
 #[cfg(test)]
 fn phi_left(m: &mut Cov15, r: &nalgebra::Matrix3<f64>, f_skew: &nalgebra::Matrix3<f64>, dt: f64) {
     phi_left_rows(m, &rows(r), &rows(f_skew), dt);
-}
-
-/// `phi_left` with the blocks as row arrays.
-pub(crate) fn phi_left_rows(m: &mut Cov15, r: &M3, fs: &M3, dt: f64) {
-    for col in m.as_mut_slice().chunks_exact_mut(15) {
-        phi_vec(col, r, fs, dt);
-    }
 }
 
 /// P <- Phi P Phi^T + Q dt for one prediction step (symmetric result).
@@ -238,15 +172,6 @@ pub(crate) fn propagate_cov(p: &mut Cov15, r: &M3, fs: &M3, dt: f64, noise: &Esk
     for (at, s) in q {
         for i in 0..3 {
             p[(at + i, at + i)] += s * s * dt;
-        }
-    }
-}
-
-/// In-place transpose of the column-major 15 x 15 storage.
-pub(crate) fn transpose15(d: &mut [f64]) {
-    for c in 0..15 {
-        for r in (c + 1)..15 {
-            d.swap(c * 15 + r, r * 15 + c);
         }
     }
 }
@@ -334,27 +259,34 @@ impl ZuptEskf {
         propagate_cov(&mut self.p, &self.last_r, &self.last_fs, dt_s, &noise);
     }
 
-    /// Kalman update for a measurement whose H selects the error-state entries `idx`:
-    /// innovation y = H dx + n, n ~ N(0, diag(var)). Returns false (and changes nothing) when the
-    /// innovation covariance cannot be inverted.
-    fn update_selected<const M: usize>(
+    /// Kalman update for a measurement with sparse rows `h` of H: innovation y = H dx + n,
+    /// n ~ N(0, diag(var)). Returns false (and changes nothing) when the innovation covariance cannot be
+    /// inverted.
+    fn update_rows<const M: usize>(
         &mut self,
-        idx: [usize; M],
+        h: [HRow; M],
         y: SVector<f64, M>,
         var: SVector<f64, M>,
     ) -> bool {
         let p = self.p.as_mut_slice();
-        // P H^T: the selected columns; S = H P H^T + R.
+        // P H^T (P symmetric: column i of P is its row i); S = H P H^T + R.
         let mut pht = [[0.0; M]; 15];
+        for (i, row) in pht.iter_mut().enumerate() {
+            let col = &p[i * 15..i * 15 + 15];
+            for (a, ha) in h.iter().enumerate() {
+                row[a] = ha.dot(col);
+            }
+        }
         let mut s = [[0.0; M]; M];
-        for (a, &c) in idx.iter().enumerate() {
-            for (i, row) in pht.iter_mut().enumerate() {
-                row[a] = p[c * 15 + i];
+        for (b, hb) in h.iter().enumerate() {
+            for a in 0..M {
+                let mut v = 0.0;
+                for j in 0..hb.idx.len() {
+                    v += hb.coef[j] * pht[hb.idx[j]][a];
+                }
+                s[b][a] = v;
             }
-            for (b, &r) in idx.iter().enumerate() {
-                s[b][a] = p[c * 15 + r];
-            }
-            s[a][a] += var[a];
+            s[b][b] += var[b];
         }
         let Some(s_inv) = invert(s) else {
             return false;
@@ -385,13 +317,13 @@ impl ZuptEskf {
         }
         if let Some(rec) = self.record.as_mut() {
             let mut u = UpdateRecord {
-                idx: [0; rts_smoother::MAX_M],
-                m: M.min(rts_smoother::MAX_M),
-                k: [[0.0; rts_smoother::MAX_M]; 15],
-                s_inv_y: [0.0; rts_smoother::MAX_M],
+                h: [HRow::unit(0); MAX_M],
+                m: M.min(MAX_M),
+                k: [[0.0; MAX_M]; 15],
+                s_inv_y: [0.0; MAX_M],
             };
             for a in 0..u.m {
-                u.idx[a] = idx[a];
+                u.h[a] = h[a];
                 u.s_inv_y[a] = (0..M).map(|b| s_inv[a][b] * y[b]).sum();
                 for (uk, kk) in u.k.iter_mut().zip(&k) {
                     uk[a] = kk[a];
@@ -401,6 +333,16 @@ impl ZuptEskf {
         }
         self.inject(&dx);
         true
+    }
+
+    /// `update_rows` for rows that each select one state (`idx`).
+    fn update_selected<const M: usize>(
+        &mut self,
+        idx: [usize; M],
+        y: SVector<f64, M>,
+        var: SVector<f64, M>,
+    ) -> bool {
+        self.update_rows(idx.map(HRow::unit), y, var)
     }
 
     /// Adds the estimated error to the nominal state (the error is then reset to zero).
@@ -435,6 +377,26 @@ impl ZuptEskf {
         }
     }
 
+    /// Heading hold in stance (`EskfOptions::yaw_rate_hold_rad_s`): the world-frame vertical rate
+    /// [R (w_m - b_g)]_z is zero, H = -R_z. (the third row of R over the gyro-bias states). Returns
+    /// whether it was applied.
+    pub fn update_yaw_rate(&mut self, gyr_rad_s: &Vector3<f64>) -> bool {
+        let Some(sigma) = self.opts.yaw_rate_hold_rad_s else {
+            return false;
+        };
+        let r = self.nav.q.to_rotation_matrix();
+        let rz = r.matrix().row(2).transpose();
+        let wz = rz.dot(&(gyr_rad_s - self.bias_g));
+        self.update_rows(
+            [HRow {
+                idx: [BG, BG + 1, BG + 2],
+                coef: [-rz.x, -rz.y, -rz.z],
+            }],
+            SVector::<f64, 1>::new(-wz),
+            SVector::<f64, 1>::new(sigma * sigma),
+        )
+    }
+
     /// Height reset (level floor): z is set to `z_m` (m) without touching the other states, and its
     /// uncertainty to `sigma_m` (m) with no correlation to them. Not a Kalman update on purpose: the false
     /// height comes from model errors the filter cannot see, and a coupled update pushed them into tilt
@@ -449,29 +411,20 @@ impl ZuptEskf {
         self.p[(P + 2, P + 2)] = sigma_m * sigma_m;
     }
 
-    /// Whether a body-frame field sample is clean against the reference (norm and dip).
-    pub fn mag_is_clean(&self, mag_ut: &Vector3<f64>) -> bool {
-        let (Some(r), Some(now)) = (self.mag_ref, MagReference::from_body(&self.nav.q, mag_ut))
-        else {
+    /// Heading update from one stance's clean field (`mag_heading`): its mean world-frame heading
+    /// `measured_rad` against the reference's, H selecting the heading error (a turn dtheta_z about world z
+    /// turns the world-frame field by dtheta_z). Refused (false, nothing changed) when the normalised
+    /// innovation y^2 / S exceeds `mag_gate.chi2_gate`, or without a reference.
+    pub fn update_heading(&mut self, measured_rad: f64) -> bool {
+        let Some(r) = self.mag_ref else {
             return false;
         };
-        (now.norm_ut - r.norm_ut).abs() <= self.opts.mag_norm_tolerance * r.norm_ut
-            && (now.dip_rad - r.dip_rad).abs() <= self.opts.mag_dip_tolerance_rad
-    }
-
-    /// Heading update from the calibrated magnetometer (uT, body frame) when the field is clean.
-    /// Returns whether it was applied.
-    pub fn update_heading(&mut self, mag_ut: &Vector3<f64>) -> bool {
-        if !self.mag_is_clean(mag_ut) {
+        let y = mag_heading::innovation(r.heading_rad, measured_rad);
+        let var = self.opts.noise.heading_rad.powi(2);
+        let s = self.p[(TH + 2, TH + 2)] + var;
+        if !y.is_finite() || y * y > self.opts.mag_gate.chi2_gate * s {
             return false;
         }
-        let (Some(r), Some(now)) = (self.mag_ref, MagReference::from_body(&self.nav.q, mag_ut))
-        else {
-            return false;
-        };
-        let mut y = r.heading_rad - now.heading_rad;
-        y = (y + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        let var = self.opts.noise.heading_rad.powi(2);
         self.update_selected(
             [TH + 2],
             SVector::<f64, 1>::new(y),
@@ -498,8 +451,8 @@ pub struct EskfTrack {
     pub bias_a: Vector3<f64>,
     /// Final gyro bias estimate, rad/s.
     pub bias_g: Vector3<f64>,
-    /// Number of magnetometer heading updates applied.
-    pub heading_updates: usize,
+    /// Magnetometer heading updates applied (one per clean stance) and the stances refused, by reason.
+    pub heading: MagCounts,
     /// Number of level-floor height updates applied (one per still sample once its floor is known).
     pub height_updates: usize,
     /// Final 1-sigma position uncertainty (root of the trace of the position block), m.
@@ -575,7 +528,7 @@ pub fn run(
     let mut floor = opts
         .level_floor
         .map(|lf| LevelFloor::new(lf, f.nav.p_m.z, still_at_start));
-    let mut history = rts_smoother::History {
+    let mut history = History {
         steps: Vec::with_capacity(if opts.smooth { n } else { 0 }),
         updates: Vec::new(),
     };
@@ -583,6 +536,7 @@ pub fn run(
         f.record = Some(Vec::new());
         record_step(&mut history, &mut f);
     }
+    let mut field = StanceField::default();
     for k in 1..n {
         if k % 4096 == 0 && !report(k) {
             return None;
@@ -592,6 +546,7 @@ pub fn run(
         let still = stance.get(k).copied().unwrap_or(false);
         if still {
             f.update_still(&gyr_rad_s[k]);
+            f.update_yaw_rate(&gyr_rad_s[k]);
         }
         if let Some(fl) = floor.as_mut() {
             // Judged on the height after this sample's zero-velocity update: the prediction at a
@@ -605,10 +560,28 @@ pub fn run(
                 fl.settled(f.nav.p_m.z);
             }
         }
-        if still {
-            if let Some(mag) = mag_ut {
-                if f.update_heading(&mag[k]) {
-                    out.heading_updates += 1;
+        if let (Some(mag), Some(reference)) = (mag_ut, f.mag_ref) {
+            // One heading update per stance, at its last sample, from the field over all of it.
+            if still {
+                if let Some(m) = mag.get(k) {
+                    field.add(&f.nav.q, m);
+                }
+                let ends = !stance.get(k + 1).copied().unwrap_or(false);
+                if ends && !field.is_empty() {
+                    match field.judge(&reference, &opts.mag_gate) {
+                        Verdict::Clean { heading_rad } => {
+                            if f.update_heading(heading_rad) {
+                                out.heading.taken += 1;
+                            } else {
+                                out.heading.gated += 1;
+                            }
+                        }
+                        Verdict::NormOff => out.heading.norm_off += 1,
+                        Verdict::DipOff => out.heading.dip_off += 1,
+                        Verdict::Unsteady => out.heading.unsteady += 1,
+                        Verdict::TooShort => out.heading.too_short += 1,
+                    }
+                    field = StanceField::default();
                 }
             }
         }
@@ -637,7 +610,7 @@ pub fn run(
 }
 
 /// Appends the step just finished (its P rows, Phi linearisation and updates) to the smoother's history.
-fn record_step(h: &mut rts_smoother::History, f: &mut ZuptEskf) {
+fn record_step(h: &mut History, f: &mut ZuptEskf) {
     let first_update = h.updates.len();
     if let Some(rec) = f.record.as_mut() {
         h.updates.append(rec);
@@ -721,5 +694,101 @@ mod tests {
         }
         assert!((f.bias_g - b).norm() < 1e-4, "bias {:?}", f.bias_g);
         assert!(f.nav.p_m.norm() < 1e-3, "position {:?}", f.nav.p_m);
+    }
+
+    /// A push along x between two still periods with a constant 0.3 m/s^2 error on the accelerometer during
+    /// the push only (a model error the filter cannot see beforehand): the forward velocity drifts through
+    /// the push and is corrected only when the stance comes; the smoothed one leans on both stances and is
+    /// closer to the truth throughout the push.
+    #[test]
+    fn smoothing_beats_the_forward_filter_on_a_disturbed_push() {
+        let dt = 0.005;
+        let (mut t, mut acc, mut gyr, mut still, mut truth) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        let mut v = 0.0;
+        for k in 0..1200 {
+            let ts = k as f64 * dt;
+            // Still 0-2 s, a 1 s push (sine acceleration, 0.5 m), still 3-6 s.
+            let push = (2.0..3.0).contains(&ts);
+            let a = if push {
+                std::f64::consts::PI * (std::f64::consts::TAU * (ts - 2.0)).sin()
+            } else {
+                0.0
+            };
+            t.push(ts);
+            acc.push(Vector3::new(a + if push { 0.3 } else { 0.0 }, 0.0, G_MPS2));
+            gyr.push(Vector3::zeros());
+            still.push(!(2.0..3.05).contains(&ts));
+            v += a * dt;
+            truth.push(v);
+        }
+        let err = |smooth: bool| {
+            let o = run(
+                &t,
+                &acc,
+                &gyr,
+                None,
+                &still,
+                &EskfOptions {
+                    smooth,
+                    ..EskfOptions::default()
+                },
+                &mut |_| true,
+            )
+            .unwrap();
+            assert_eq!(o.smoothed, smooth);
+            (400..610)
+                .map(|k| (o.velocity_mps[k].x - truth[k]).abs())
+                .sum::<f64>()
+                / 210.0
+        };
+        let (fwd, sm) = (err(false), err(true));
+        println!("mean velocity error during the push: forward {fwd} m/s, smoothed {sm} m/s");
+        assert!(sm < 0.5 * fwd, "smoothed {sm} m/s, forward {fwd} m/s");
+    }
+
+    /// A board standing on a level floor with a 0.5 deg/s vertical gyro bias (as uncertain to the filter),
+    /// "still" for 0.5 s of every
+    /// second (a stance), in a clean field: without the magnetometer the heading drifts by the bias over
+    /// the 30 s (15 deg); with it every stance gives one update and the heading holds within 1 deg. Where
+    /// the field is 10 % stronger (steel nearby) the stances are refused as such and counted.
+    #[test]
+    fn magnetometer_holds_heading_in_clean_stances_only() {
+        let dt = 0.005;
+        let n = 6000;
+        let bias = Vector3::new(0.0, 0.0, 0.5f64.to_radians());
+        let world = 49.0 * Vector3::new(0.39, 0.0, -0.92);
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let acc = vec![Vector3::new(0.0, 0.0, G_MPS2); n];
+        let gyr = vec![bias; n];
+        let still: Vec<bool> = t.iter().map(|t| t < &1.0 || t.fract() < 0.5).collect();
+        let stances = crate::navigation::stance_detector::still_runs(&still).len();
+        // A gyro the filter is told is uncalibrated (a 0.5 deg/s bias sigma).
+        let opts = EskfOptions {
+            init_gyr_bias_rad_s: 0.5f64.to_radians(),
+            ..EskfOptions::default()
+        };
+        let yaw_end = |mag: Option<&[Vector3<f64>]>| {
+            let o = run(&t, &acc, &gyr, mag, &still, &opts, &mut |_| true).unwrap();
+            (
+                o.orientation[n - 1].euler_angles().2.to_degrees(),
+                o.heading,
+            )
+        };
+        let (free, none) = yaw_end(None);
+        assert!((free - 15.0).abs() < 0.5, "free heading {free} deg");
+        assert_eq!(none, MagCounts::default());
+        let clean = vec![world; n];
+        let (held, counts) = yaw_end(Some(&clean));
+        assert!(held.abs() < 1.0, "held heading {held} deg");
+        assert_eq!((counts.taken, counts.refused()), (stances, 0));
+        // Steel near the second half of the walk: the field 10 % stronger there.
+        let disturbed: Vec<Vector3<f64>> = t
+            .iter()
+            .map(|t| if *t < 15.0 { world } else { 1.1 * world })
+            .collect();
+        let (_, c) = yaw_end(Some(&disturbed));
+        assert_eq!(c.taken + c.norm_off, stances);
+        assert!((14..=16).contains(&c.norm_off), "{c}");
     }
 }

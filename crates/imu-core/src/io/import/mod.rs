@@ -13,7 +13,7 @@ pub mod xio;
 
 use crate::io::recording::{Recording, RecordingError, Sample};
 use crate::io::recording_csv::{self, CsvError};
-use crate::navigation::ground_truth::GroundTruth;
+use crate::io::truth::GroundTruth;
 use thiserror::Error;
 
 /// Standard gravity, m/s^2 per g (the conversion every importer of g units uses).
