@@ -17,4 +17,17 @@ fn main() {
         .expect("readable NGIMU file")
         .recording;
     print!("{}", cases::run(&rec, "native, x-io long walk", 5, 1));
+    // A walk with a magnetometer (x-io's calibrated straight line, 256 Hz), for the heading-update row.
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/fixtures/xio-gait/straightLine_CalInertialAndMag.csv"
+    );
+    let text = std::fs::read_to_string(path).expect("the x-io straight-line fixture");
+    let rec = imu_core::io::import::xio::read_cal_inertial_and_mag(&text)
+        .expect("readable CalInertialAndMag file")
+        .recording;
+    print!(
+        "{}",
+        cases::run(&rec, "native, x-io straight line with magnetometer", 5, 1)
+    );
 }

@@ -103,5 +103,20 @@ pub fn run(rec: &Recording, label: &str, reps: usize, inner: usize) -> String {
         });
         row(name, t, n);
     }
+    if rec.mag.is_some() {
+        // With the recording's magnetometer: one field judgement per stance and its heading updates.
+        let opts = TrackOptions {
+            magnetometer: Some(true),
+            ..TrackOptions::default()
+        };
+        let t = best_ms(reps, inner, || {
+            track(rec, None, &opts, &mut Silent).map_or(0, |t| t.position_m.len())
+        });
+        row(
+            "track(): default + magnetometer heading updates (per stance, gated)",
+            t,
+            n,
+        );
+    }
     out
 }
