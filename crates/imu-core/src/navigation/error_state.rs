@@ -23,6 +23,7 @@ pub const BG: usize = 12;
 pub type M3 = [[f64; 3]; 3];
 
 /// The rows of a nalgebra 3 x 3 matrix.
+#[inline]
 pub fn rows(m: &nalgebra::Matrix3<f64>) -> M3 {
     [
         [m[(0, 0)], m[(0, 1)], m[(0, 2)]],
@@ -55,6 +56,7 @@ pub fn phi_vec(x: &mut [f64], r: &M3, fs: &M3, dt: f64) {
 }
 
 /// Columns of `m` in place: m <- Phi m (blocks as row arrays).
+#[inline]
 pub fn phi_left_rows(m: &mut Cov15, r: &M3, fs: &M3, dt: f64) {
     for col in m.as_mut_slice().chunks_exact_mut(15) {
         phi_vec(col, r, fs, dt);
@@ -62,6 +64,7 @@ pub fn phi_left_rows(m: &mut Cov15, r: &M3, fs: &M3, dt: f64) {
 }
 
 /// In-place transpose of the column-major 15 x 15 storage.
+#[inline]
 pub fn transpose15(d: &mut [f64]) {
     for c in 0..15 {
         for r in (c + 1)..15 {
@@ -71,6 +74,7 @@ pub fn transpose15(d: &mut [f64]) {
 }
 
 /// y = Phi^T z for Phi = I + F dt of the error dynamics (the transpose of `phi_vec`).
+#[inline]
 pub fn phi_t(z: &[f64; 15], r: &M3, fs: &M3, dt: f64) -> [f64; 15] {
     let mut y = *z;
     for i in 0..3 {
@@ -102,6 +106,7 @@ pub struct HRow {
 
 impl HRow {
     /// The row selecting one state.
+    #[inline]
     pub fn unit(i: usize) -> Self {
         HRow {
             idx: [i, i, i],
