@@ -97,11 +97,13 @@ pub const MAX_M: usize = 6;
 /// The most error-state entries one measurement row touches (a unit row: 1; a world-frame rate: 3).
 pub const ROW_NNZ: usize = 3;
 
-/// One sparse measurement row of H: `coef[j]` at error-state index `idx[j]` (unused entries: coef 0).
+/// One sparse measurement row of H: `coef[j]` at error-state index `idx[j]`, for j < `n`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HRow {
     pub idx: [usize; ROW_NNZ],
     pub coef: [f64; ROW_NNZ],
+    /// Entries used (1..=ROW_NNZ).
+    pub n: usize,
 }
 
 impl HRow {
@@ -111,14 +113,24 @@ impl HRow {
         HRow {
             idx: [i, i, i],
             coef: [1.0, 0.0, 0.0],
+            n: 1,
         }
     }
+
+    /// The row with three entries (e.g. a world-frame rate over the gyro-bias states).
+    #[inline]
+    pub fn three(idx: [usize; 3], coef: [f64; 3]) -> Self {
+        HRow { idx, coef, n: 3 }
+    }
+
     /// h . x for a 15-vector (or a column of P).
     #[inline]
     pub fn dot(&self, x: &[f64]) -> f64 {
-        self.coef[0] * x[self.idx[0]]
-            + self.coef[1] * x[self.idx[1]]
-            + self.coef[2] * x[self.idx[2]]
+        let mut v = self.coef[0] * x[self.idx[0]];
+        for j in 1..self.n.min(ROW_NNZ) {
+            v += self.coef[j] * x[self.idx[j]];
+        }
+        v
     }
 }
 

@@ -56,7 +56,7 @@ pub fn smooth(
                 *wa = (0..15).map(|i| u.k[i][a] * lambda[i]).sum::<f64>() + u.s_inv_y[a];
             }
             for (row, wa) in u.h.iter().zip(&w).take(u.m) {
-                for j in 0..row.idx.len() {
+                for j in 0..row.n.min(row.idx.len()) {
                     lambda[row.idx[j]] -= row.coef[j] * wa;
                 }
             }

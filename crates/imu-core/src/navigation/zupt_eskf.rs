@@ -281,7 +281,7 @@ impl ZuptEskf {
         for (b, hb) in h.iter().enumerate() {
             for a in 0..M {
                 let mut v = 0.0;
-                for j in 0..hb.idx.len() {
+                for j in 0..hb.n.min(hb.idx.len()) {
                     v += hb.coef[j] * pht[hb.idx[j]][a];
                 }
                 s[b][a] = v;
@@ -388,10 +388,7 @@ impl ZuptEskf {
         let rz = r.matrix().row(2).transpose();
         let wz = rz.dot(&(gyr_rad_s - self.bias_g));
         self.update_rows(
-            [HRow {
-                idx: [BG, BG + 1, BG + 2],
-                coef: [-rz.x, -rz.y, -rz.z],
-            }],
+            [HRow::three([BG, BG + 1, BG + 2], [-rz.x, -rz.y, -rz.z])],
             SVector::<f64, 1>::new(-wz),
             SVector::<f64, 1>::new(sigma * sigma),
         )
