@@ -43,7 +43,7 @@ fn slug(s: &str) -> String {
     }
     let out = out.trim_matches('-');
     out.chars()
-        .take(40)
+        .take(48)
         .collect::<String>()
         .trim_end_matches('-')
         .to_string()
