@@ -138,5 +138,33 @@ export async function runCalibrateChecks(h) {
     await page.click('#step-mag');
     return `tumble recording: "${before.slice(0, 50)}..."; own recording: "${n.slice(0, 40)}..."`;
   });
+  await check('Calibrate (issue 18 items 3, 5): the whole board in one flow fills every step, Save holds the set, the frame check passes', async () => {
+    await page.click('#tab-calibrate');
+    await page.click('#step-acc');
+    await page.click('button:has-text("Simulated board: still poses")');
+    await page.waitForTimeout(500);
+    await page.click('#calibrate-record');
+    // The simulated board holds 12 still poses (about 6 s each with its move): wait for 10 distinct ones.
+    const count = await waitFor(async () => {
+      const t = await page.locator('#acc-pose-count').innerText();
+      return num(t) >= 10 ? t : '';
+    }, 150000, 'ten distinct still poses');
+    assert(/thesis method \(norm-only PSO\): enough/.test(count) && /improved method: enough/.test(count), count);
+    await page.click('#calibrate-record');
+    await page.click('#solve-all');
+    await page.waitForSelector('#step-body-acc .result[data-method="improved"] .solved', { timeout: 120000 });
+    const acc = await box(page, 'improved').innerText();
+    assert(/frame check passed/.test(acc), `accelerometer box: ${acc.slice(0, 400)}`);
+    await page.click('#step-mag');
+    const mag = await box(page, 'improved').innerText();
+    assert(!/not solved yet/.test(mag) && /calibrated with the other two/.test(mag), `magnetometer step: ${mag.slice(0, 300)}`);
+    await page.click('#step-save');
+    const save = await page.locator('#step-body-save').innerText();
+    assert(/magnetometer, gyrometer, accelerometer/.test(save), save.slice(0, 300));
+    const frame = await page.locator('#save-frame-check').innerText();
+    assert(/^frame check passed/.test(frame), frame);
+    await page.click('#step-mag');
+    return `${count.slice(0, 60)}...; ${frame.slice(0, 160)}`;
+  });
   await page.close();
 }

@@ -398,7 +398,7 @@ async fn calibrate_steps_and_pose_ticks() {
             }
         }
     }
-    state.set_recording(rec, None);
+    state.set_recording(rec, None, String::new());
     find(&root, "#step-acc").click();
     sleep(50).await;
     state.touch();
@@ -407,8 +407,11 @@ async fn calibrate_steps_and_pose_ticks() {
     sleep(100).await;
     let count = text(&root, "#acc-pose-count");
     assert!(count.starts_with("3 distinct still poses"), "{count}");
+    // The advice of the core's pose plan (the function the solvers refuse with): norm-only needs 9, and with a
+    // gyrometer result in use gyro-aided would need 6.
     assert!(
-        count.contains("3 more") && count.contains("6 more"),
+        count.contains("thesis method (norm-only PSO): norm-only needs 9 (6 more)")
+            && count.contains("with a gyrometer result in use, gyro-aided needs 6 (3 more)"),
         "{count}"
     );
     // Save with nothing solved says what to do instead of saving.
@@ -438,7 +441,7 @@ async fn position_integrates_the_recording() {
         let a = if (1.5..3.5).contains(&t) { 0.5 } else { 0.0 };
         rec.push(sample(t, Vector3::new(a, 0.0, 9.80665))).unwrap();
     }
-    state.set_recording(rec, None);
+    state.set_recording(rec, None, String::new());
     let method: web_sys::HtmlSelectElement = find(&root, "#position-method").dyn_into().unwrap();
     method.set_value("plain");
     method
@@ -485,6 +488,7 @@ async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why(
                 passes: 7,
                 mag_quality: None,
                 chain: None,
+                set: None,
             },
             failure: failure.map(str::to_string),
             recording: Arc::new(Recording::default()),

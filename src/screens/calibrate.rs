@@ -21,8 +21,8 @@ use leptos::prelude::*;
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::calibrate_jobs::{
-    failure_of, job_for, mag_noise_pct, outcome_of, recording_counts_for, recording_step, Outcome,
-    Step,
+    failure_of, job_all, job_for, mag_noise_pct, outcome_of, recording_counts_for, recording_step,
+    Outcome, Step,
 };
 use super::calibrate_state::{kind_index, method_index, GaugeView, Slot, Solved};
 use super::library::open_library;
@@ -72,7 +72,12 @@ fn arrays(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
 fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
     let t = cal.model.t;
     let b = cal.model.bias;
-    let unit = cal.kind.unit();
+    // The thesis's gyro EKF adds its bias_g to the magnetometer vector (Eq. 5.23): it is in uT, not rad/s.
+    let unit = if cal.kind == SensorKind::Gyrometer && cal.meta.method.starts_with("thesis: EKF") {
+        "uT, added to the magnetometer vector (Eq. 5.23), not a gyro bias"
+    } else {
+        cal.kind.unit()
+    };
     let quality: Vec<(String, f64)> = cal
         .meta
         .quality
@@ -121,7 +126,7 @@ fn record(state: AppState) {
 
 /// Solves the current step with each of `methods`, each as its own job in its method's worker, so each
 /// result shows as soon as it lands. A method whose job is still running is not started twice.
-fn solve(state: AppState, methods: &[Method]) {
+fn solve(state: AppState, methods: &[Method], whole: bool) {
     let cs = state.calibrate;
     let Some(kind) = cs.step.get_untracked().kind() else {
         return;
@@ -155,7 +160,11 @@ fn solve(state: AppState, methods: &[Method]) {
         if slot.with_untracked(|s| matches!(s, Slot::Running)) {
             continue;
         }
-        let job = match job_for(kind, method, &data, &draft) {
+        let job = match if whole {
+            job_all(method, &data, &draft)
+        } else {
+            job_for(kind, method, &data, &draft)
+        } {
             Ok(j) => j,
             Err(e) => {
                 slot.set(Slot::Error(e));
@@ -204,16 +213,23 @@ fn solve(state: AppState, methods: &[Method]) {
                         .draft
                         .try_with_untracked(|d| d.get(kind).is_none())
                         .unwrap_or(false);
-                    if solved.failure.is_none()
+                    if let Some(set) = solved.outcome.set.clone() {
+                        spread_whole_set(state, kind, method, &set, &solved);
+                    } else if solved.failure.is_none()
                         && current == Some(true)
                         && (method == Method::Improved || first)
                     {
                         let cal = solved.outcome.calibration.clone();
                         // The calibration belongs to the board its recordings came from (`provenance`).
-                        let board = state.recording_board.try_get_untracked().unwrap_or_default();
+                        let board = state
+                            .recording_board
+                            .try_get_untracked()
+                            .unwrap_or_default();
                         state.draft.try_update(|d| {
                             d.set(cal);
                             d.board = board;
+                            // One sensor replaced: the set's frame check no longer describes it.
+                            d.frame_check = None;
                         });
                     }
                     (Slot::Solved(solved), summary)
@@ -227,6 +243,70 @@ fn solve(state: AppState, methods: &[Method]) {
                 state.message(format!("Calibrate: the {label} solve {summary}"));
             }
             let _ = slot.try_set(new);
+        });
+    }
+}
+
+/// A whole-board result (`calibrate_all`) landed on the step of `kind`: the other steps' boxes of the same
+/// method show their sensors' calibrations from it (solved on the same recording, so not stale), and when no
+/// part of it visibly failed (nor the frame check) the whole set, with its frame check, becomes the calibration
+/// to save.
+fn spread_whole_set(
+    state: AppState,
+    kind: SensorKind,
+    method: Method,
+    set: &CalibrationSet,
+    solved: &Solved,
+) {
+    let cs = state.calibrate;
+    let mi = method_index(method);
+    let mut all_good = solved.failure.is_none();
+    for other in [
+        SensorKind::Magnetometer,
+        SensorKind::Gyrometer,
+        SensorKind::Accelerometer,
+    ] {
+        if other == kind {
+            continue;
+        }
+        let Some(c) = set.get(other) else {
+            continue;
+        };
+        let outcome = Outcome {
+            calibration: c.clone(),
+            passes: c.meta.passes,
+            mag_quality: None,
+            chain: solved.outcome.chain.clone(),
+            set: Some(set.clone()),
+        };
+        let failure = failure_of(other, method, &outcome, None);
+        all_good &= failure.is_none();
+        let s = Arc::new(Solved {
+            outcome,
+            failure,
+            recording: solved.recording.clone(),
+            recording_id: solved.recording_id,
+            seconds: solved.seconds,
+        });
+        let _ = cs
+            .step_recording
+            .try_update(|r| r[kind_index(other)] = Some(solved.recording_id));
+        let _ = cs.slots[kind_index(other)][mi].try_set(Slot::Solved(s));
+    }
+    if all_good {
+        let board = state
+            .recording_board
+            .try_get_untracked()
+            .unwrap_or_default();
+        state.draft.try_update(|d| {
+            for c in [&set.magnetometer, &set.gyrometer, &set.accelerometer]
+                .into_iter()
+                .flatten()
+            {
+                d.set(c.clone());
+            }
+            d.frame_check = set.frame_check.clone();
+            d.board = board;
         });
     }
 }
@@ -257,8 +337,24 @@ fn use_result(state: AppState, kind: SensorKind, m: Method) {
     if let Some(o) = solved {
         let cal = o.outcome.calibration.clone();
         let board = state.recording_board.get_untracked();
+        let whole = o.outcome.set.clone();
         state.draft.update(|d| {
-            d.set(cal);
+            match whole.as_ref().filter(|w| w.get(kind) == Some(&cal)) {
+                // A part of a whole-board result: the whole set goes in, with its frame check.
+                Some(w) => {
+                    for c in [&w.magnetometer, &w.gyrometer, &w.accelerometer]
+                        .into_iter()
+                        .flatten()
+                    {
+                        d.set(c.clone());
+                    }
+                    d.frame_check = w.frame_check.clone();
+                }
+                None => {
+                    d.set(cal);
+                    d.frame_check = None;
+                }
+            }
             d.board = board;
         });
         cs.notice.set(Some(format!(
@@ -267,6 +363,33 @@ fn use_result(state: AppState, kind: SensorKind, m: Method) {
             kind.name()
         )));
     }
+}
+
+/// The thesis result beside the improved one, for the sensors whose calibration norms fix only up to a rotation
+/// (magnetometer, accelerometer): whether the two are the same calibration in another gauge.
+fn equivalence_note(
+    state: AppState,
+    kind: SensorKind,
+    m: Method,
+    cal: &SensorCalibration,
+) -> Option<String> {
+    use imu_core::calibration::result_check::{gauge_difference, SAME_UP_TO_ROTATION_PCT};
+    if m != Method::Thesis || kind == SensorKind::Gyrometer {
+        return None;
+    }
+    let improved = state.calibrate.slots[kind_index(kind)][method_index(Method::Improved)].with(
+        |s| match s {
+            Slot::Solved(o) => Some(o.outcome.calibration.model),
+            _ => None,
+        },
+    )?;
+    let (pct, bias) = gauge_difference(&cal.model, &improved)?;
+    let unit = kind.unit();
+    Some(if pct < SAME_UP_TO_ROTATION_PCT {
+        format!("same as improved up to a rotation (the gauge the norms leave free): K^T K differs by {pct:.2} %, the bias by {bias:.3} {unit}")
+    } else {
+        format!("not the same as improved, even up to a rotation: K^T K differs by {pct:.2} %, the bias by {bias:.3} {unit}")
+    })
 }
 
 /// One method's box: not solved, running (progress, Cancel), error, failed (the reason; the numbers can be
@@ -314,6 +437,7 @@ fn result_box(state: AppState, kind: SensorKind, m: Method) -> impl IntoView {
                         (None, false) => view! {
                             <div class="solved">
                                 <p class="hint">{head}</p>
+                                {equivalence_note(state, kind, m, &cal).map(|t| view! { <p class="equivalence-note">{t}</p> })}
                                 {params_view(&cal, &o.outcome)}
                                 <button class="use-result" disabled=used on:click=move |_| use_result(state, kind, m)>
                                     {if used { "In use" } else { "Use this result" }}
@@ -531,7 +655,7 @@ pub fn CalibrateScreen() -> impl IntoView {
     });
 
     // --- Accelerometer: still poses captured on this step, and |a| before/after. ---
-    let poses = RwSignal::new(Vec::<super::calibrate_jobs::PoseTick>::new());
+    let poses = RwSignal::new(super::calibrate_jobs::PoseCount::default());
     let poses_ours = RwSignal::new(true);
     let last_detect = StoredValue::new(0.0f64);
     Effect::new(move |_| {
@@ -556,7 +680,7 @@ pub fn CalibrateScreen() -> impl IntoView {
                 .recording
                 .with_value(super::calibrate_jobs::detect_poses)
         } else {
-            Vec::new()
+            super::calibrate_jobs::PoseCount::default()
         };
         poses.set(p);
     });
@@ -670,9 +794,13 @@ pub fn CalibrateScreen() -> impl IntoView {
         let busy = move || cs.running(kind);
         view! {
             <div class="toolbar solve">
-                <button id="solve-both" disabled=busy on:click=move |_| solve(state, &[Method::Thesis, Method::Improved])>"Solve: thesis and improved"</button>
-                <button id="solve-improved" disabled=busy on:click=move |_| solve(state, &[Method::Improved])>"Solve: improved only"</button>
-                <button id="solve-thesis" disabled=busy on:click=move |_| solve(state, &[Method::Thesis])>"Solve: thesis only"</button>
+                <button id="solve-both" disabled=busy on:click=move |_| solve(state, &[Method::Thesis, Method::Improved], false)>"Solve: thesis and improved"</button>
+                <button id="solve-improved" disabled=busy on:click=move |_| solve(state, &[Method::Improved], false)>"Solve: improved only"</button>
+                <button id="solve-thesis" disabled=busy on:click=move |_| solve(state, &[Method::Thesis], false)>"Solve: thesis only"</button>
+                {(kind != SensorKind::Magnetometer).then(|| view! {
+                    <button id="solve-all" disabled=busy title="calibrate_all: accelerometer first with 9 or more still poses (it defines the body frame), then the magnetometer turned into that frame, then the gyrometer against gravity; the frame check says whether the three agree"
+                        on:click=move |_| solve(state, &[Method::Improved], true)>"Calibrate the whole board (one frame)"</button>
+                })}
                 {move || busy().then(|| view! {
                     <button id="solve-cancel" on:click=move |_| cancel(state, kind)>"Cancel"</button>
                 })}
@@ -795,15 +923,11 @@ pub fn CalibrateScreen() -> impl IntoView {
                         <div class="poses" id="acc-poses">
                             {move || {
                                 let p = poses.get();
-                                let distinct = p.iter().filter(|t| t.distinct).count();
-                                let (thesis, improved) = super::calibrate_jobs::POSES_NEEDED;
-                                let more = |need: usize| if distinct >= need { "enough".to_string() } else { format!("{} more", need - distinct) };
                                 let whose = if poses_ours.get() { "" } else { " on this step (the current recording was made on another step: press Record)" };
+                                let advice = p.advice(state.draft.get().gyrometer.is_some(), whose);
                                 view! {
-                                    <p id="acc-pose-count">{format!(
-                                        "{distinct} distinct still poses captured{whose}: thesis method needs {thesis} ({}), improved needs {improved} ({})",
-                                        more(thesis), more(improved))}</p>
-                                    <ul>{p.into_iter().map(|t| view! {
+                                    <p id="acc-pose-count">{advice}</p>
+                                    <ul>{p.ticks.into_iter().map(|t| view! {
                                         <li class:distinct=t.distinct>{format!("{} {:.1} s still, a = ({:.2}, {:.2}, {:.2}) m/s^2",
                                             if t.distinct { "[x]" } else { "[=]" }, t.duration_s, t.mean_acc.x, t.mean_acc.y, t.mean_acc.z)}</li>
                                     }).collect_view()}</ul>
@@ -825,6 +949,14 @@ pub fn CalibrateScreen() -> impl IntoView {
                                     .into_iter().filter(|(_, on)| *on).map(|(n, _)| n).collect();
                                 if parts.is_empty() { "nothing yet".to_string() } else { parts.join(", ") }
                             }}</p>
+                        <p id="save-frame-check" class=move || if state.draft.with(|d| d.frame_check.as_ref().is_some_and(|f| !f.passed())) { "warning" } else { "hint" }>
+                            {move || state.draft.with(|d| match &d.frame_check {
+                                Some(f) => f.summary(),
+                                None if d.accelerometer.is_some() as u8 + d.gyrometer.is_some() as u8 + d.magnetometer.is_some() as u8 > 1 =>
+                                    "frame check: not run. Results of separate steps may each be in their own frame (the magnetometer's symmetric-K gauge, the accelerometer's); \"Calibrate the whole board\" puts the three in one frame and checks it.".to_string(),
+                                None => String::new(),
+                            })}
+                        </p>
                         <label>"Name "<input id="save-name" prop:value=save_name on:input=move |ev| save_name.set(event_target_value(&ev)) /></label>
                         <p id="save-board">"Board (where its recordings came from; the calibration is applied by default only to this board's data): "<b>{move || state.draft.get().board}</b></p>
                         <button id="save-calibration" on:click=save>"Save to the library"</button>

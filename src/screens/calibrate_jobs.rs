@@ -3,11 +3,13 @@
 //! step; the still-pose ticks of the accelerometer step. (The live magnetometer coverage is the core's
 //! `live_mag_coverage`.)
 
+use imu_core::calibration::accel_calibration::pose_aids;
 use imu_core::calibration::mag_calibration::MagOptions;
 use imu_core::calibration::mag_quality::region_centre;
-use imu_core::calibration::result_check::{failure, MagFit};
+use imu_core::calibration::pose_plan::{advise, PoseAids};
+use imu_core::calibration::result_check::{failure, set_failure, MagFit};
 use imu_core::calibration::sphere_coverage::REGIONS;
-use imu_core::calibration::static_detector::{detect_static, StaticOptions};
+use imu_core::calibration::static_detector::{detect_static, distinct_poses, StaticOptions};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
 use imu_core::Recording;
 use nalgebra::Vector3;
@@ -16,10 +18,6 @@ use crate::worker::{Job, JobResult, MagQualityData, RecordingData};
 
 /// Local geomagnetic field magnitude used as the sphere radius, uT (the thesis's 52.0854 uT, 6.3.1).
 pub const FIELD_UT: f64 = 52.0854;
-
-/// Still poses each method needs: (thesis six-position, improved norm-only), as the core's
-/// `accel_calibration` requires them.
-pub const POSES_NEEDED: (usize, usize) = (6, 9);
 
 /// Two still poses closer than this are the same pose, deg (the core's `DISTINCT_POSE_DEG`).
 pub const DISTINCT_DEG: f64 = imu_core::calibration::accel_calibration::DISTINCT_POSE_DEG;
@@ -35,6 +33,9 @@ pub struct Outcome {
     /// When the step ran as part of calibrating all three (`calibrate_all`): the order that ran and why,
     /// and what each step gave, in sentences.
     pub chain: Option<String>,
+    /// When the step ran as calibrate all: the whole set it gave (with its `frame_check`), which the screen
+    /// spreads over the steps and into the calibration to save.
+    pub set: Option<CalibrationSet>,
 }
 
 /// Unit vectors to the centres of the 100 sphere regions of `sphere_coverage`.
@@ -121,6 +122,7 @@ pub fn failure_of(
         mag_fit,
         mag_noise_pct,
     )
+    .or_else(|| outcome.set.as_ref().and_then(set_failure))
 }
 
 /// One still pose found in the recording.
@@ -134,14 +136,44 @@ pub struct PoseTick {
     pub distinct: bool,
 }
 
-/// The still poses of a recording, in time order, each marked new or repeated.
-pub fn detect_poses(rec: &Recording) -> Vec<PoseTick> {
+/// The still poses of a recording and what they allow (`pose_plan`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PoseCount {
+    /// In time order, each marked new or repeated.
+    pub ticks: Vec<PoseTick>,
+    /// Distinct poses, as the solvers count them (`static_detector::distinct_poses`).
+    pub distinct: usize,
+    /// The recording's gyrometer, continuity and signed axes (the gyrometer result is added at display time).
+    pub aids: PoseAids,
+}
+
+impl PoseCount {
+    /// The counter's sentence: what each method can do with these poses, from the function the solvers refuse
+    /// with (`pose_plan::advise`), given whether a gyrometer result is in use (the accelerometer job takes it).
+    /// `whose` follows "captured" (which recording the poses come from).
+    pub fn advice(&self, gyro_result_in_use: bool, whose: &str) -> String {
+        let aids = PoseAids {
+            gyro_calibration: gyro_result_in_use,
+            ..self.aids
+        };
+        let a = advise(self.distinct, &aids);
+        format!(
+            "{} distinct still poses captured{whose}: {}; {}",
+            self.distinct,
+            a.thesis.clause(self.distinct),
+            a.improved.clause(self.distinct)
+        )
+    }
+}
+
+/// The still poses of a recording, in time order, each marked new or repeated, and what they allow.
+pub fn detect_poses(rec: &Recording) -> PoseCount {
     let Some(acc) = rec.acc.as_ref() else {
-        return Vec::new();
+        return PoseCount::default();
     };
     let intervals = detect_static(&rec.t_s, acc, rec.gyr.as_deref(), &StaticOptions::default());
     let mut seen: Vec<Vector3<f64>> = Vec::new();
-    intervals
+    let ticks = intervals
         .iter()
         .map(|iv| {
             let distinct = seen
@@ -157,7 +189,12 @@ pub fn detect_poses(rec: &Recording) -> Vec<PoseTick> {
                 distinct,
             }
         })
-        .collect()
+        .collect();
+    PoseCount {
+        ticks,
+        distinct: distinct_poses(&intervals, DISTINCT_DEG),
+        aids: pose_aids(rec, None, &intervals),
+    }
 }
 
 /// The worker job that calibrates `kind` with `method` from `rec`; `draft` holds the calibrations of the
@@ -224,6 +261,22 @@ pub fn job_for(
     }
 }
 
+/// The worker job that calibrates the whole board from `rec` in one flow (`calibrate_all`): one body frame,
+/// with its frame check.
+pub fn job_all(method: Method, rec: &RecordingData, draft: &CalibrationSet) -> Result<Job, String> {
+    if rec.acc.is_none() || rec.gyr.is_none() {
+        return Err(
+            "calibrating the whole board needs a recording with accelerometer and gyrometer data (and the magnetometer for all three): hold the board still in 9 or more poses, turning it between them".into(),
+        );
+    }
+    Ok(Job::CalibrateAll {
+        recording: rec.clone(),
+        method,
+        name: draft.name.clone(),
+        board: draft.board.clone(),
+    })
+}
+
 /// Reads a finished job back as the calibration of `kind`.
 pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String> {
     match result {
@@ -236,6 +289,7 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
             passes,
             mag_quality: Some(quality),
             chain: None,
+            set: None,
         }),
         JobResult::Gyro {
             calibration,
@@ -246,6 +300,7 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
             passes,
             mag_quality: None,
             chain: None,
+            set: None,
         }),
         JobResult::Accel {
             calibration,
@@ -256,6 +311,7 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
             passes,
             mag_quality: None,
             chain: None,
+            set: None,
         }),
         JobResult::All {
             set,
@@ -267,9 +323,14 @@ pub fn outcome_of(kind: SensorKind, result: JobResult) -> Result<Outcome, String
                 calibration: c.clone(),
                 mag_quality: None,
                 chain: Some(format!(
-                    "calibrated with the other two in one run, {order_reason}. {}.",
-                    steps.join("; ")
+                    "calibrated with the other two in one run, {order_reason}. {}. {}.",
+                    steps.join("; "),
+                    match &set.frame_check {
+                        Some(f) => f.summary(),
+                        None => "frame check not run: it needs the accelerometer's and the gyrometer's calibrations and two or more still poses".to_string(),
+                    }
                 )),
+                set: Some(set.clone()),
             }),
             None => Err(format!(
                 "no {} calibration came out: {}",
@@ -438,6 +499,7 @@ mod tests {
                 coverage: raw_q.coverage,
             }),
             chain: None,
+            set: None,
         };
         let why = failure_of(SensorKind::Magnetometer, Method::Thesis, &raw, noise).unwrap();
         assert!(why.starts_with("fit error") && !why.contains(". "), "{why}");
@@ -455,6 +517,7 @@ mod tests {
             passes: 3,
             mag_quality: None,
             chain: None,
+            set: None,
         };
         let why = failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None).unwrap();
         assert!(why.contains("identity"), "{why}");
@@ -472,6 +535,7 @@ mod tests {
             passes: 3,
             mag_quality: None,
             chain: None,
+            set: None,
         };
         assert_eq!(
             failure_of(SensorKind::Gyrometer, Method::Thesis, &g, None),
@@ -505,6 +569,7 @@ mod tests {
             passes: 100,
             mag_quality: None,
             chain: None,
+            set: None,
         };
         let why = failure_of(SensorKind::Accelerometer, Method::Thesis, &a, None).unwrap();
         assert!(why.contains("bias_a,y = -2.000"), "{why}");

@@ -162,6 +162,7 @@ mod tests {
                 passes: 1,
                 mag_quality: None,
                 chain: None,
+                set: None,
             },
             failure: None,
             recording: Arc::new(Recording::default()),
