@@ -83,7 +83,7 @@ mod tests {
             format!("\"{}\" (4 times)", StatusCode::MpuNotFound.message())
         );
         assert!(
-            lines[1].ends_with("(id read 0x70 at address 0x68)\" (once)"),
+            lines[1].ends_with("(id read 0x70 at address 0x68: an MPU-6500's id, a part without the AK8963).\" (once)"),
             "{}",
             lines[1]
         );

@@ -115,8 +115,8 @@ fn each_distinct_status_is_listed_once_with_its_count_and_detail() {
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("(9 status frames in 108 bytes)"), "{err}");
     let wrong = format!(
-        "  \"{} (id read 0x70 at address 0x68)\" (4 times)",
-        StatusCode::MpuWrongId.message()
+        "  \"{} (id read 0x70 at address 0x68: an MPU-6500's id, a part without the AK8963).\" (4 times)",
+        StatusCode::MpuWrongId.message().trim_end_matches('.')
     );
     let missing = format!("  \"{}\" (5 times)", StatusCode::MpuNotFound.message());
     let (a, b) = (err.find(&wrong), err.find(&missing));
@@ -191,8 +191,8 @@ fn a_normal_decode_prints_the_boards_statuses_with_counts() {
     );
     assert!(
         stdout.contains(&format!(
-            "board status: \"{} (address 0x68)\" (once)",
-            StatusCode::I2cError.message()
+            "board status: \"{} (address 0x68).\" (once)",
+            StatusCode::I2cError.message().trim_end_matches('.')
         )),
         "{stdout}"
     );

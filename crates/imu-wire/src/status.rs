@@ -115,6 +115,10 @@ impl Status {
     }
 }
 
+/// WHO_AM_I of the MPU-6500 (MPU-6500 register map, register 117): the MPU-9250's accelerometer and
+/// gyrometer die without the AK8963, often sold as an MPU-9250.
+pub const MPU6500_WHO_AM_I: u8 = 0x70;
+
 /// `arg` of an [`StatusCode::I2cError`] sent because no sample came for 200 ms (a data-ready
 /// stall: no transfer failed).
 pub const I2C_STALL_ARG: u8 = 1;
@@ -134,18 +138,23 @@ impl core::fmt::Display for Status {
                 self.addr
             );
         }
-        f.write_str(self.message())?;
+        // The detail goes inside the sentence, before its full stop.
+        let m = self.message();
+        let body = m.strip_suffix('.').unwrap_or(m);
         match self.kind() {
-            Some(StatusCode::MpuWrongId | StatusCode::MagWrongId | StatusCode::BaroWrongId) => {
-                write!(
-                    f,
-                    " (id read 0x{:02X} at address 0x{:02X})",
-                    self.arg, self.addr
-                )
-            }
-            Some(StatusCode::I2cError) => write!(f, " (address 0x{:02X})", self.addr),
-            Some(_) => Ok(()),
-            None => write!(f, " (code {})", self.code),
+            Some(StatusCode::MpuWrongId) if self.arg == MPU6500_WHO_AM_I => write!(
+                f,
+                "{body} (id read 0x{:02X} at address 0x{:02X}: an MPU-6500's id, a part without the AK8963).",
+                self.arg, self.addr
+            ),
+            Some(StatusCode::MpuWrongId | StatusCode::MagWrongId | StatusCode::BaroWrongId) => write!(
+                f,
+                "{body} (id read 0x{:02X} at address 0x{:02X}).",
+                self.arg, self.addr
+            ),
+            Some(StatusCode::I2cError) => write!(f, "{body} (address 0x{:02X}).", self.addr),
+            Some(_) => f.write_str(m),
+            None => write!(f, "{body} (code {}).", self.code),
         }
     }
 }
@@ -186,10 +195,19 @@ mod tests {
         extern crate std;
         use std::string::ToString;
         let wrong = Status::new(StatusCode::MpuWrongId, 0x70, 0x68, 0).to_string();
-        assert!(wrong.starts_with(StatusCode::MpuWrongId.message()));
+        assert!(wrong.starts_with(StatusCode::MpuWrongId.message().trim_end_matches('.')));
         assert!(
-            wrong.ends_with(". (id read 0x70 at address 0x68)"),
+            wrong.ends_with(
+                "(not an MPU-6500) (id read 0x70 at address 0x68: an MPU-6500's id, a part without the AK8963)."
+            ),
             "{wrong}"
+        );
+        let baro = Status::new(StatusCode::BaroWrongId, 0x60, 0x76, 1).to_string();
+        assert!(
+            baro.ends_with(
+                "reports 0x60): streaming without pressure (id read 0x60 at address 0x76)."
+            ),
+            "{baro}"
         );
         let stall = Status::new(StatusCode::I2cError, I2C_STALL_ARG, 0x69, 1).to_string();
         assert!(
@@ -202,7 +220,7 @@ mod tests {
         );
         assert!(Status::new(StatusCode::I2cError, 0, 0x76, 1)
             .to_string()
-            .ends_with("(address 0x76)"));
+            .ends_with("the board retries (address 0x76)."));
         assert_eq!(
             Status::new(StatusCode::MpuNotFound, 0, 0x68, 0).to_string(),
             StatusCode::MpuNotFound.message()
@@ -213,6 +231,6 @@ mod tests {
             addr: 0,
             sensors: 0,
         };
-        assert!(unknown.to_string().ends_with("update imu-lab. (code 42)"));
+        assert!(unknown.to_string().ends_with("update imu-lab (code 42)."));
     }
 }
