@@ -14,6 +14,7 @@ import { runCalibrateChecks } from './checks-calibrate.mjs';
 import { runAppChecks } from './checks-app.mjs';
 import { runThesisChecks } from './checks-thesis.mjs';
 import { runPositionChecks } from './checks-position.mjs';
+import { runBoardChecks } from './checks-board.mjs';
 import { runStateChecks } from './checks-state.mjs';
 import { tally, check, assert, waitFor, openSuite } from './harness.mjs';
 
@@ -244,6 +245,7 @@ async function main() {
     await runAppChecks(harness);
     await runThesisChecks(harness);
     await runPositionChecks(harness);
+    await runBoardChecks(harness);
     await runStateChecks(harness);
 
     await check('no uncaught error in the page', async () => {

@@ -1,5 +1,5 @@
 // Runs one area's end-to-end checks alone (for working on them): `node e2e/run-one.mjs position`
-// (calibrate, app, thesis, position or state) against the `trunk build --release` output in DIST (default ../dist).
+// (calibrate, app, thesis, position, state or board) against the `trunk build --release` output in DIST (default ../dist).
 // The full suite (e2e.mjs) is what the tests run.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -17,6 +17,7 @@ const modules = {
   thesis: ['./checks-thesis.mjs', 'runThesisChecks'],
   position: ['./checks-position.mjs', 'runPositionChecks'],
   state: ['./checks-state.mjs', 'runStateChecks'],
+  board: ['./checks-board.mjs', 'runBoardChecks'],
 };
 if (!modules[area]) {
   console.log(`unknown area '${area}': use one of ${Object.keys(modules).join(', ')}`);
