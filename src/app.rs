@@ -255,7 +255,7 @@ fn SourcePicker() -> impl IntoView {
                                 {move || state.serial.get().button_label()}
                             </button>
                             <span id="serial-state" class="serial-state" role="status"
-                                class:warning=move || matches!(state.serial.get(), SerialState::Unplugged | SerialState::Ended(_))>
+                                class:warning=move || matches!(state.serial.get(), SerialState::Unplugged | SerialState::Ended(_) | SerialState::BoardFault { .. })>
                                 {move || state.serial.get().sentence()}
                             </span>
                         </span>

@@ -20,6 +20,8 @@ thread_local! {
     static GENERATION: Cell<u64> = const { Cell::new(0) };
     /// Whether a serial port was connected before (Reconnect then needs no port picker).
     static HAD_SERIAL: Cell<bool> = const { Cell::new(false) };
+    /// Whether a timer to show the newest link counters is pending (see `on_event`, `Stats`).
+    static FLUSH_PENDING: Cell<bool> = const { Cell::new(false) };
 }
 
 /// The source picker's choices.
@@ -242,11 +244,40 @@ pub fn link_view(s: &LinkStats) -> LinkView {
 /// Applies one source event to the state.
 pub fn on_event(state: AppState, ev: SourceEvent) {
     match ev {
-        SourceEvent::Samples(s) => state.ingest(&s),
-        SourceEvent::Stats(s) => state.show_link(link_view(&s), crate::source::runner::now_ms()),
+        SourceEvent::Samples(s) => {
+            // Samples again after a fault (a restart that streams before its next config frame).
+            if let SerialState::BoardFault { baud, .. } = state.serial.get_untracked() {
+                state
+                    .serial
+                    .set(SerialState::Connected { baud, config: None });
+            }
+            state.ingest(&s)
+        }
+        SourceEvent::Stats(s) => {
+            state.show_link(link_view(&s), crate::source::runner::now_ms());
+            // The counters shown change at most every LINK_VIEW_PERIOD_MS: when the stream pauses or ends
+            // (a board that stopped), the newest are shown one period later, not frozen a few frames behind.
+            if !FLUSH_PENDING.with(|f| f.replace(true)) {
+                set_timeout(
+                    move || {
+                        FLUSH_PENDING.with(|f| f.set(false));
+                        if state.link.try_get_untracked().is_some() {
+                            state.flush_link();
+                        }
+                    },
+                    std::time::Duration::from_millis(crate::state::LINK_VIEW_PERIOD_MS as u64),
+                );
+            }
+        }
         SourceEvent::Config(c) => {
             // The config sentence shows beside Connect (a simulated board's is in the header already).
-            if let SerialState::Connected { baud, config } = state.serial.get_untracked() {
+            let (baud, config) = match state.serial.get_untracked() {
+                SerialState::Connected { baud, config } => (Some(baud), config),
+                // The board streams again after a fault (its config frame comes first).
+                SerialState::BoardFault { baud, .. } => (Some(baud), None),
+                _ => (None, None),
+            };
+            if let Some(baud) = baud {
                 // The config frame identifies the board (firmware, sensors, ASA): calibrations are matched to it.
                 state.set_data_board(crate::provenance::serial_board(&c));
                 let sentence = c.to_string();
@@ -255,6 +286,26 @@ pub fn on_event(state: AppState, ev: SourceEvent) {
                         baud,
                         config: Some(sentence),
                     });
+                }
+            }
+        }
+        SourceEvent::Board(s) => {
+            // Every status frame is a message (a repeat counts); one that stops the stream (a fatal one, or a
+            // data-ready stall) also says, beside Connect, that the board is not streaming and what to do.
+            state.message_about(Topic::Source, s.to_string());
+            let stall = s.kind() == Some(imu_wire::StatusCode::I2cError)
+                && s.arg == imu_wire::status::I2C_STALL_ARG;
+            if stall || s.kind().is_some_and(|k| k.is_fatal()) {
+                if let SerialState::Connected { baud, .. } | SerialState::BoardFault { baud, .. } =
+                    state.serial.get_untracked()
+                {
+                    let next = SerialState::BoardFault {
+                        baud,
+                        said: s.to_string(),
+                    };
+                    if state.serial.get_untracked() != next {
+                        state.serial.set(next);
+                    }
                 }
             }
         }

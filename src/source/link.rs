@@ -1,5 +1,5 @@
 //! The link: runs `imu_wire::Decoder` over byte chunks from any source and turns its events into
-//! [`SourceEvent`]s (SI samples with a running time, config, board status, link statistics), and keeps the
+//! [`SourceEvent`]s (SI samples with a running time, config, the board's status frames, link statistics), and keeps the
 //! recording while recording is on. A disconnect does not clear it.
 
 use super::{LinkStats, SourceEvent};
@@ -113,9 +113,7 @@ impl Link {
                     }
                 }
                 Event::Config { config, .. } => emit(SourceEvent::Config(config)),
-                Event::Status { status, .. } => {
-                    emit(SourceEvent::Status(status.message().to_string()))
-                }
+                Event::Status { status, .. } => emit(SourceEvent::Board(status)),
                 Event::Baro { .. } => {}
             }
         }
@@ -221,6 +219,41 @@ mod tests {
         let acc = rec.acc().unwrap()[10];
         assert!((acc.z - 9.80665).abs() < 0.01, "acc {acc:?}");
         assert!((rec.mag().unwrap()[0] - Vector3::new(20.0, -5.0, 40.0)).norm() < 0.5);
+    }
+
+    #[test]
+    fn a_restart_frame_counts_the_nominal_period_not_its_word() {
+        // The firmware's first frame after a (re)start carries FLAG_DT_NOMINAL: whatever its dt word
+        // says (here 40 ms, the time since its loop began), the page integrates 1 / 333 Hz.
+        let cfg = Config::default();
+        let mut enc = Encoder::new();
+        let mut bytes = Vec::new();
+        let mut buf = [0u8; imu_wire::MAX_FRAME];
+        let k = enc.config(&cfg, &mut buf).unwrap();
+        bytes.extend_from_slice(&buf[..k]);
+        for (dt_us, flags) in [
+            (40_000, imu_wire::sample::FLAG_DT_NOMINAL),
+            (3000, 0),
+            (3000, 0),
+        ] {
+            let raw = imu_wire::RawSample {
+                dt_us,
+                flags,
+                ..Default::default()
+            };
+            let k = enc.data(&raw, &mut buf).unwrap();
+            bytes.extend_from_slice(&buf[..k]);
+        }
+        let mut link = Link::new();
+        let mut t = Vec::new();
+        link.feed(&bytes, &mut |e| {
+            if let SourceEvent::Samples(s) = e {
+                t.extend(s.iter().map(|s| s.t_s));
+            }
+        });
+        assert_eq!(t.len(), 3);
+        assert!((t[0] - 1.0 / 333.0).abs() < 1e-12, "{t:?}");
+        assert!((t[2] - (1.0 / 333.0 + 0.006)).abs() < 1e-12, "{t:?}");
     }
 
     #[test]

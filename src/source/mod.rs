@@ -4,7 +4,8 @@
 //!
 //! # API (used by the Live and Calibrate screens)
 //! - [`SourceEvent`]: `Samples(Vec<imu_core::Sample>)`, `Stats(LinkStats)`, `Config(imu_wire::Config)`,
-//!   `Status(String)` (a sentence from the board), `Disconnected(String)` (what happened and what to do).
+//!   `Board(imu_wire::Status)` (a status frame of the board: `to_string()` is its sentence),
+//!   `Status(String)` (a sentence from the link), `Disconnected(String)` (what happened and what to do).
 //! - [`Link`]: `feed(bytes, &mut |ev| ..)`, `start_recording()`, `stop_recording() -> Recording`,
 //!   `recording()` (kept after a disconnect), `stats()`, `config()`.
 //! - [`simulated::SimulatedBoard`]: `SimulatedBoard::new(&SimSettings { motion, distortion, noise, rate_hz })`,
@@ -65,7 +66,9 @@ pub enum SourceEvent {
     Stats(LinkStats),
     /// The board's configuration (ranges, rate, firmware version).
     Config(imu_wire::Config),
-    /// A sentence from the board or the link.
+    /// A status frame of the board (its sentence is `to_string()`; `kind().is_fatal()`: it cannot stream).
+    Board(imu_wire::Status),
+    /// A sentence from the link.
     Status(String),
     /// The source ended; the sentence says why and what to do. The recording so far is kept.
     Disconnected(String),

@@ -13,6 +13,10 @@ pub enum SerialState {
     Opening { baud: u32 },
     /// Streaming; `config` is the board's configuration sentence once its config frame arrived.
     Connected { baud: u32, config: Option<String> },
+    /// The port is open but the board reports a fault that stops it streaming (a fatal status frame:
+    /// MPU-9250 not found, wrong WHO_AM_I; or a data-ready stall); `said` is its sentence. A config
+    /// frame or samples end this state.
+    BoardFault { baud: u32, said: String },
     /// The port fired `disconnect`: the board was unplugged.
     Unplugged,
     /// A board this page may use was plugged in again (`navigator.serial` fired `connect`).
@@ -39,6 +43,10 @@ impl SerialState {
                 baud,
                 config: Some(c),
             } => format!("connected at {baud} baud: {c}"),
+            SerialState::BoardFault { baud, said } => format!(
+                "connected at {baud} baud, but the board sends no samples. It says: {said} Unplug the board, \
+                 fix what it reports, plug it back in and press Reconnect (it also retries by itself every second)."
+            ),
             SerialState::Unplugged => {
                 "the board was unplugged: the recording so far is kept. Plug it back in and press Reconnect".into()
             }
@@ -51,7 +59,9 @@ impl SerialState {
     pub fn is_connected(&self) -> bool {
         matches!(
             self,
-            SerialState::Connected { .. } | SerialState::Opening { .. }
+            SerialState::Connected { .. }
+                | SerialState::Opening { .. }
+                | SerialState::BoardFault { .. }
         )
     }
 
@@ -96,6 +106,24 @@ mod tests {
             .contains("press Reconnect"));
         assert_eq!(SerialState::NotConnected.button_label(), "Connect");
         assert!(!SerialState::Unplugged.is_connected());
+    }
+
+    #[test]
+    fn a_board_fault_says_what_the_board_said_and_what_to_do() {
+        let f = SerialState::BoardFault {
+            baud: 115_200,
+            said: "MPU-9250 not found on I2C0: check SDA/SCL wiring (PB3/PB2), 3.3 V and GND."
+                .into(),
+        };
+        assert_eq!(
+            f.sentence(),
+            "connected at 115200 baud, but the board sends no samples. It says: MPU-9250 not found on I2C0: \
+             check SDA/SCL wiring (PB3/PB2), 3.3 V and GND. Unplug the board, fix what it reports, plug it back \
+             in and press Reconnect (it also retries by itself every second)."
+        );
+        assert!(f.is_connected());
+        assert_eq!(f.button_label(), "Reconnect");
+        assert_eq!(f.plugged_back(), f);
     }
 
     #[test]
