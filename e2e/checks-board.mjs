@@ -5,7 +5,7 @@
 // for each fault scenario the board's sentence, saying what to do. Streams and truths go to test-output/emu/.
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, server, OUT, ... }.
 import path from 'node:path';
-import { ensureElf, runScenarios, firstConfig, frameCounts, emulatedPortScript, ROOT } from './emulated-board.mjs';
+import { ensureElf, runScenarios, firstConfig, frameCounts, emulatedPortScript, statusStream, ROOT } from './emulated-board.mjs';
 
 const EMU_OUT = path.join(ROOT, 'test-output', 'emu');
 const HAPPY_S = 5;
@@ -236,6 +236,23 @@ export async function runBoardChecks(h) {
       }
     });
   }
+
+  await check('board: a board without an MPU-9250 (status 1 only, from imu-wire frames) says what to check', async () => {
+    // The emulator has no scenario without the MPU-9250: three status frames as the firmware sends them.
+    const bytes = statusStream(1, 0, 0x68, 3);
+    assert(frameCounts(bytes).status === 3, 'the frames do not decode');
+    const { context, page } = await connectEmulated(h, bytes);
+    try {
+      const want = 'connected at 115200 baud, but the board sends no samples. It says: MPU-9250 not found on I2C0: '
+        + 'check SDA/SCL wiring (PB3/PB2), 3.3 V and GND. Unplug the board, fix what it reports';
+      await waitFor(async () => (await page.locator('#serial-state').innerText()).startsWith(want), 5000, want);
+      await waitFor(async () => /MPU-9250 not found on I2C0.*\(3 times\)/.test(await messages(page)), 5000, 'the message, 3 times');
+      assert((await page.locator('#live-link-state').innerText()) === 'no samples yet', 'the link is said to stream');
+      return (await page.locator('#serial-state').innerText()).slice(0, 120);
+    } finally {
+      await context.close();
+    }
+  });
 
   await check('board: the Live screen at 390 px shows the fault sentence without horizontal scrolling', async () => {
     const s = streams['whoami-0x70'];

@@ -91,6 +91,18 @@ function crc16(bytes) {
   return c;
 }
 
+// `n` status frames (docs/protocol.md: type 0x03, payload code, arg, addr, sensors), one a second as the
+// firmware sends a fatal one: for a board the emulator has no scenario of (no MPU-9250 on the bus at all).
+export function statusStream(code, arg, addr, n) {
+  const out = [];
+  for (let seq = 0; seq < n; seq++) {
+    const body = [0x03, 4, seq & 0xff, seq >> 8, code, arg, addr, 0];
+    const c = crc16(body);
+    out.push(0xa5, 0x5a, ...body, c & 0xff, c >> 8);
+  }
+  return Buffer.from(out);
+}
+
 // The frames of a clean stream (docs/protocol.md: A5 5A type len seq16 payload crc16), CRC-checked:
 // [{ type, seq, payload }]. Bytes outside frames are skipped.
 export function frames(bytes) {
