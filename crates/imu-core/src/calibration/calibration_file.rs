@@ -302,7 +302,7 @@ fn frame_check(v: &Value) -> Result<FrameCheck, CalibrationFileError> {
         match obj.get(key) {
             None | Some(Value::Null) => Ok(None),
             Some(x) => match x.as_f64() {
-                Some(a) if a.is_finite() && a >= 0.0 && a <= 360.0 => Ok(Some(a)),
+                Some(a) if (0.0..=360.0).contains(&a) => Ok(Some(a)),
                 _ => Err(CalibrationFileError::WrongType {
                     path: format!("frame_check.{key}"),
                     found: type_name(x),

@@ -58,14 +58,14 @@ impl FrameCheck {
     /// Why the set's sensors do not agree on one frame, in one sentence, or `None`.
     pub fn failure(&self) -> Option<String> {
         let mut why = Vec::new();
-        if !(self.gravity_rms_deg <= GRAVITY_BOUND_DEG) {
+        if self.gravity_rms_deg.is_nan() || self.gravity_rms_deg > GRAVITY_BOUND_DEG {
             why.push(format!(
                 "the calibrated gyro carries one pose's gravity {:.2} deg (rms over {} moves) away from the next pose's, above the {GRAVITY_BOUND_DEG:.1} deg a gyro in the accelerometer's frame stays within: the gyrometer and the accelerometer are in different frames",
                 self.gravity_rms_deg, self.moves
             ));
         }
         if let Some(s) = self.dip_spread_deg {
-            if !(s <= DIP_BOUND_DEG) {
+            if s.is_nan() || s > DIP_BOUND_DEG {
                 why.push(format!(
                     "the angle between the calibrated field and gravity changes by up to {s:.2} deg from pose to pose (bound {DIP_BOUND_DEG:.1} deg): the magnetometer and the accelerometer are in different frames"
                 ));
