@@ -278,10 +278,10 @@ impl AppState {
             }
         }
         // A recording in progress (or not started yet) is the live board's.
-        if self.recording_on.get_untracked() || self.recording.with_value(|r| r.is_empty()) {
-            if self.recording_board.get_untracked() != board {
-                self.recording_board.set(board);
-            }
+        if (self.recording_on.get_untracked() || self.recording.with_value(|r| r.is_empty()))
+            && self.recording_board.get_untracked() != board
+        {
+            self.recording_board.set(board);
         }
     }
 

@@ -61,9 +61,8 @@ pub fn label(key: &str) -> (String, &'static str) {
 
 /// A value as the Library shows it: 3-4 significant digits.
 pub fn number(v: f64) -> String {
-    if v == v.trunc() && v.abs() < 1e6 {
-        format!("{v:.0}")
-    } else if v.abs() >= 100.0 {
+    // Whole numbers (pose counts) and values of 100 or more: no decimals.
+    if (v == v.trunc() && v.abs() < 1e6) || v.abs() >= 100.0 {
         format!("{v:.0}")
     } else if v.abs() >= 1.0 {
         format!("{v:.2}")
