@@ -169,6 +169,9 @@ export async function runBoardChecks(h) {
       assert(aNow > 0.5 * G && aNow < 1.6 * G, `|a| now ${aNow.toFixed(2)} m/s^2`);
       assert(!/no data yet/.test(mag), `magnetometer: ${mag}`);
       await shoot(h, page, 'board-emulated-live');
+      // The port went silent after the last byte (a board that hung): the page says so and what to do.
+      await waitFor(async () => /^no data for \d+ s: the board stopped sending/.test(await page.locator('#live-link-state').innerText()),
+        6000, 'the silence said');
       return `${sentence.slice(0, 60)}...; ${rate} Hz, ${frames} frames; ${details.join('; ')}`;
     } finally {
       await context.close();
@@ -195,7 +198,7 @@ export async function runBoardChecks(h) {
       scenario: 'whoami-0x70',
       code: 2,
       streams: false,
-      page: ['A device answered at the MPU-9250 address with an unexpected WHO_AM_I', '(id read 0x70 at address 0x68)'],
+      page: ['A device answered at the MPU-9250 address with an unexpected WHO_AM_I', '(id read 0x70 at address 0x68: an MPU-6500'],
       state: 'the board sends no samples. It says: A device answered at the MPU-9250 address with an unexpected WHO_AM_I',
     },
     {

@@ -2,13 +2,14 @@
 //! accelerometer, gyrometer, magnetometer and temperature (raw, and calibrated
 //! when a calibration is active), Record / Stop and CSV export of the recording.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
 use crate::plot::{LayerStyle, LiveLayer, LivePlot, MinMaxBuffer, PlotCanvas};
+use crate::source::link_state::link_state;
 use crate::state::{use_app_state, AppState, LiveBuffers, LIVE_WINDOW_S};
 
 /// Which live buffer a plot shows.
@@ -141,6 +142,34 @@ pub fn LiveScreen() -> impl IntoView {
     });
 
     let link = state.link;
+    // Seconds since the frame count last moved (checked once a second): a board that stops sending leaves
+    // the counters still, which the link state then says.
+    let silent_s = RwSignal::new(0u32);
+    {
+        let last_frames = Rc::new(Cell::new(0u64));
+        let tick = move || {
+            let Some(view) = link.try_get_untracked() else {
+                return;
+            };
+            let same = view.frames == last_frames.get();
+            last_frames.set(view.frames);
+            let next = if same && view.frames > 0 {
+                silent_s.get_untracked().saturating_add(1)
+            } else {
+                0
+            };
+            if silent_s.try_get_untracked() != Some(next) {
+                silent_s.try_set(next);
+            }
+        };
+        if let Ok(handle) = set_interval_with_handle(tick, std::time::Duration::from_secs(1)) {
+            on_cleanup(move || handle.clear());
+        }
+    }
+    let shown_state = move || {
+        let v = link.get();
+        link_state(state.connected.get(), v.frames, v.rate_hz, silent_s.get())
+    };
     // Record over a stopped recording that was neither exported nor imported asks first.
     let confirm_replace = RwSignal::new(false);
     let record = move |_| {
@@ -221,12 +250,9 @@ pub fn LiveScreen() -> impl IntoView {
                 <span class="stat" class:bad=move || { link.get().dropped > 0 }>"dropped "<b>{move || link.get().dropped}</b></span>
                 <span class="stat" class:bad=move || { link.get().crc_errors > 0 }>"CRC errors "<b>{move || link.get().crc_errors}</b></span>
                 <span class="stat" class:bad=move || { link.get().resyncs > 0 }>"resyncs "<b>{move || link.get().resyncs}</b></span>
-                <span class="stat" id="live-link-state" class:bad=move || state.connected.get() && link.get().frames == 0>{move || match (state.connected.get(), link.get().frames) {
-                    (false, _) => "not connected",
-                    // Connected, but not one sample: the board's message (above) says why.
-                    (true, 0) => "no samples yet",
-                    (true, _) => "streaming",
-                }}</span>
+                <span class="stat" id="live-link-state" class:bad=move || shown_state().1>
+                    {move || shown_state().0}
+                </span>
                 <span class="stat calibration" id="live-calibration">{move || {
                     let u = state.live_use();
                     if u.why.is_empty() { "raw data (no calibration selected in the Library)".to_string() } else { format!("{}: {}", u.label, u.why) }

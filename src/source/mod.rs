@@ -21,6 +21,7 @@
 
 pub mod file;
 pub mod link;
+pub mod link_state;
 #[cfg(target_arch = "wasm32")]
 pub mod runner;
 #[cfg(target_arch = "wasm32")]
