@@ -482,9 +482,9 @@ mod tests {
             failure_of(SensorKind::Magnetometer, Method::Improved, &good, noise),
             None
         );
-        // The raw (uncalibrated) data is far from a sphere of B: flagged for its fit error.
+        // A result that leaves the raw (uncalibrated) data as it is: flagged as doing nothing.
         let raw_q = imu_core::calibration::mag_quality::mag_quality(&mag, FIELD_UT);
-        let raw = Outcome {
+        let mut raw = Outcome {
             calibration: SensorCalibration::new(
                 SensorKind::Magnetometer,
                 SensorModel::identity(),
@@ -501,6 +501,10 @@ mod tests {
             chain: None,
             set: None,
         };
+        let why = failure_of(SensorKind::Magnetometer, Method::Thesis, &raw, noise).unwrap();
+        assert!(why.contains("does nothing"), "{why}");
+        // Nearly the identity (0.1 uT of bias), the data still far from a sphere of B: flagged for its fit error.
+        raw.calibration.model.bias = nalgebra::Vector3::new(0.1, 0.0, 0.0);
         let why = failure_of(SensorKind::Magnetometer, Method::Thesis, &raw, noise).unwrap();
         assert!(why.starts_with("fit error") && !why.contains(". "), "{why}");
         // Eight seconds of tumbling leave most of the sphere unvisited: flagged for its gaps.
