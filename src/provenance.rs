@@ -25,6 +25,13 @@ pub fn simulated_board(distortion: Distortion) -> String {
     }
 }
 
+/// Whether data from `board` has gyro samples that are mean rates over the interval before their time stamps:
+/// the simulated board follows the thesis's Eq. 6.1 (gyr(k) = Omega(k) / dt); a real sensor reads the rate at its
+/// sample instant. The lag estimate needs to know (`sensor_delay::GyroStamp`), or it reads half a sample off.
+pub fn gyro_interval_mean(board: &str) -> bool {
+    board.starts_with("simulated board")
+}
+
 /// A firmware board as its config frame identifies it: firmware version, sensors that answered and the
 /// AK8963's fuse-ROM sensitivity adjustments (ASA, different from chip to chip).
 pub fn serial_board(c: &Config) -> String {

@@ -234,6 +234,7 @@ pub fn job_for(
                 variant: "magnetometer".into(),
                 mag: draft.magnetometer.clone(),
                 acc: draft.accelerometer.clone(),
+                gyro_interval_mean: crate::provenance::gyro_interval_mean(&draft.board),
             })
         }
         SensorKind::Accelerometer if rec.acc.is_some() => Ok(Job::CalibrateAccel {
@@ -256,6 +257,7 @@ pub fn job_for(
                 method,
                 name: draft.name.clone(),
                 board: draft.board.clone(),
+                gyro_interval_mean: crate::provenance::gyro_interval_mean(&draft.board),
             })
         }
     }
@@ -274,6 +276,7 @@ pub fn job_all(method: Method, rec: &RecordingData, draft: &CalibrationSet) -> R
         method,
         name: draft.name.clone(),
         board: draft.board.clone(),
+        gyro_interval_mean: crate::provenance::gyro_interval_mean(&draft.board),
     })
 }
 
@@ -427,6 +430,53 @@ mod tests {
         for sensor in ["magnetometer: ", "gyrometer: ", "accelerometer: "] {
             assert!(chain.contains(sensor), "{sensor} missing: {chain}");
         }
+    }
+
+    /// The simulated board's gyro samples are Eq. 6.1's interval means: calibrating its recording says so, and
+    /// its magnetometer (simulated in step with the gyro) reads no lag; told nothing, it reads half a sample
+    /// (2.5 ms at 200 Hz) ahead.
+    #[test]
+    fn the_simulated_board_reads_no_lag() {
+        let rec = RecordingData::from(&tumble());
+        let draft = CalibrationSet {
+            board: crate::provenance::simulated_board(crate::state::Distortion::Thesis),
+            ..CalibrationSet::default()
+        };
+        let lag_ms = |job: Job| {
+            let r = crate::worker::run_job(job, &mut imu_core::Silent).unwrap();
+            let JobResult::All { set, .. } = r else {
+                panic!("expected a calibrate-all result")
+            };
+            set.magnetometer.unwrap().delay.unwrap().lag_s * 1e3
+        };
+        let job = job_all(Method::Improved, &rec, &draft).unwrap();
+        assert!(matches!(
+            job,
+            Job::CalibrateAll {
+                gyro_interval_mean: true,
+                ..
+            }
+        ));
+        let told = lag_ms(job.clone());
+        assert!(told.abs() < 0.3, "{told} ms");
+        let Job::CalibrateAll {
+            recording,
+            method,
+            name,
+            board,
+            ..
+        } = job
+        else {
+            unreachable!()
+        };
+        let untold = lag_ms(Job::CalibrateAll {
+            recording,
+            method,
+            name,
+            board,
+            gyro_interval_mean: false,
+        });
+        assert!((untold + 2.5).abs() < 0.5, "{untold} ms");
     }
 
     /// The app's simulated board: 60 s of tumble at 200 Hz, datasheet noise, the thesis's distortions.

@@ -8,6 +8,7 @@ use imu_core::calibration::accel_calibration::{
 use imu_core::calibration::calibrate_all::{calibrate_all, AllOptions};
 use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
+use imu_core::calibration::sensor_delay::{DelayOptions, GyroStamp};
 use imu_core::navigation::position::track;
 use imu_core::progress::Progress;
 use imu_core::simulation::thesis_figures::thesis_figures;
@@ -67,6 +68,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
             variant,
             mag,
             acc,
+            gyro_interval_mean,
         } => {
             let rec = recording.into_recording().map_err(|e| e.to_string())?;
             let variant = match variant.as_str() {
@@ -82,6 +84,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
             let opts = GyroOptions {
                 method,
                 variant,
+                delay: Some(delay_options(gyro_interval_mean)),
                 ..GyroOptions::default()
             };
             let r = calibrate_gyrometer(&rec, mag.as_ref(), acc.as_ref(), &opts, progress)
@@ -138,10 +141,12 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
             method,
             name,
             board,
+            gyro_interval_mean,
         } => {
             let rec = recording.into_recording().map_err(|e| e.to_string())?;
-            let r = calibrate_all(&rec, None, &AllOptions::with_method(method), progress)
-                .map_err(|e| e.to_string())?;
+            let mut opts = AllOptions::with_method(method);
+            opts.gyro.delay = Some(delay_options(gyro_interval_mean));
+            let r = calibrate_all(&rec, None, &opts, progress).map_err(|e| e.to_string())?;
             let mut set = r.set;
             set.name = name;
             set.board = board;
@@ -366,5 +371,18 @@ pub(crate) mod tests {
         )
         .unwrap_err();
         assert!(cancel.contains("cancelled"), "{cancel}");
+    }
+}
+
+/// The lag estimate's settings for gyro samples that stand at their time stamps or, for the simulated
+/// board's Eq. 6.1 recordings, half a sample before them.
+fn delay_options(gyro_interval_mean: bool) -> DelayOptions {
+    DelayOptions {
+        gyro_stamp: if gyro_interval_mean {
+            GyroStamp::IntervalMean
+        } else {
+            GyroStamp::Instant
+        },
+        ..DelayOptions::default()
     }
 }

@@ -49,6 +49,10 @@ pub enum Job {
         variant: String,
         mag: Option<SensorCalibration>,
         acc: Option<SensorCalibration>,
+        /// The gyro samples are mean rates over the interval before their time stamps (the app's simulated
+        /// board follows Eq. 6.1), not rates at them: the lag estimate then removes that half sample.
+        #[serde(default)]
+        gyro_interval_mean: bool,
     },
     /// Accelerometer calibration (thesis PSO or improved) from still poses; `formulation` is "auto",
     /// "norm-only", "gyro-aided" (needs `gyro`) or "six-position"; `particles` = PSO swarm size (thesis: 1000).
@@ -66,6 +70,9 @@ pub enum Job {
         method: Method,
         name: String,
         board: String,
+        /// As in `CalibrateGyro`.
+        #[serde(default)]
+        gyro_interval_mean: bool,
     },
     /// Position over a recording (`imu_core::navigation::position::track`), with an optional calibration applied first.
     Track {
