@@ -17,9 +17,9 @@ pub mod live;
 #[cfg(target_arch = "wasm32")]
 pub mod position;
 pub mod position_jobs;
-pub mod quality_labels;
 #[cfg(target_arch = "wasm32")]
 pub mod position_state;
+pub mod quality_labels;
 #[cfg(target_arch = "wasm32")]
 pub mod shared_worker;
 #[cfg(target_arch = "wasm32")]

@@ -72,7 +72,9 @@ pub fn failure(
     if !(model.t.iter().all(|x| x.is_finite()) && model.bias.iter().all(|x| x.is_finite())) {
         return Some("the solver returned numbers that are not finite".into());
     }
-    if (model.t - nalgebra::Matrix3::identity()).abs().max() < 1e-9 && model.bias.abs().max() < 1e-12 {
+    if (model.t - nalgebra::Matrix3::identity()).abs().max() < 1e-9
+        && model.bias.abs().max() < 1e-12
+    {
         return Some(format!(
             "the result does nothing (T is still the identity and the bias 0): applying it changes no {} reading",
             kind.name()
@@ -212,7 +214,8 @@ mod tests {
 
     #[test]
     fn magnetometer_fit_and_gaps_decide() {
-        let m = SensorModel::try_new(Matrix3::identity() * 1.01, Vector3::new(1.0, 0.0, 0.0)).unwrap();
+        let m =
+            SensorModel::try_new(Matrix3::identity() * 1.01, Vector3::new(1.0, 0.0, 0.0)).unwrap();
         let mag = |fit, gaps, noise| {
             failure(
                 SensorKind::Magnetometer,
