@@ -464,7 +464,7 @@ export async function runAppChecks(h) {
       await context.close();
     }
   });
-  await check('app 10: the page wasm is under 1.5 MB (wasm-opt -Os in the release build)', async () => {
+  await check('app 10: the page wasm is under 1.5 MB (wasm-opt -Oz in the release build)', async () => {
     const wasm = fs.readdirSync(h.DIST).filter((f) => /^imu-lab-web-.*_bg\.wasm$/.test(f));
     assert(wasm.length === 1, `page wasm files: ${wasm.join(', ')}`);
     const bytes = fs.statSync(path.join(h.DIST, wasm[0])).size;

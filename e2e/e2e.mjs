@@ -181,10 +181,12 @@ async function main() {
       await page.selectOption('#sim-distortion', 'none');
       await page.selectOption('#sim-motion', 'stop-and-go');
       await page.waitForTimeout(500);
+      // The page was reloaded after the Calibrate recording, so there is no recording to replace: Record
+      // starts at once, without asking (checks-state.mjs checks the question over an unexported recording).
       await page.click('#record');
-      // The first recording was not exported: Record asks before replacing it.
-      await page.click('#record-confirm-replace', { timeout: 3000 });
-      await page.waitForTimeout(5000);
+      await page.waitForTimeout(300);
+      assert((await page.locator('#record-confirm-replace').count()) === 0, 'Record asked to replace a recording the reload had dropped');
+      await page.waitForTimeout(4700);
       await page.click('#record');
       await page.click('#tab-position');
       // The track runs in the worker: the progress bar (with Cancel) shows while it runs.

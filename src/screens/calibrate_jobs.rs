@@ -252,13 +252,7 @@ pub fn job_for(
                     kind.name()
                 ));
             }
-            Ok(Job::CalibrateAll {
-                recording: rec.clone(),
-                method,
-                name: draft.name.clone(),
-                board: draft.board.clone(),
-                gyro_interval_mean: crate::provenance::gyro_interval_mean(&draft.board),
-            })
+            job_all(method, rec, draft)
         }
     }
 }
