@@ -197,6 +197,19 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
     }
 }
 
+/// The lag estimate's settings for gyro samples that stand at their time stamps or, for the simulated
+/// board's Eq. 6.1 recordings, half a sample before them.
+fn delay_options(gyro_interval_mean: bool) -> DelayOptions {
+    DelayOptions {
+        gyro_stamp: if gyro_interval_mean {
+            GyroStamp::IntervalMean
+        } else {
+            GyroStamp::Instant
+        },
+        ..DelayOptions::default()
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -371,18 +384,5 @@ pub(crate) mod tests {
         )
         .unwrap_err();
         assert!(cancel.contains("cancelled"), "{cancel}");
-    }
-}
-
-/// The lag estimate's settings for gyro samples that stand at their time stamps or, for the simulated
-/// board's Eq. 6.1 recordings, half a sample before them.
-fn delay_options(gyro_interval_mean: bool) -> DelayOptions {
-    DelayOptions {
-        gyro_stamp: if gyro_interval_mean {
-            GyroStamp::IntervalMean
-        } else {
-            GyroStamp::Instant
-        },
-        ..DelayOptions::default()
     }
 }
