@@ -314,6 +314,7 @@ pub fn App() -> impl IntoView {
     let state = AppState::new();
     provide_context(state);
     // The screens' own state lives as long as the app (leaving a tab keeps its settings, results and jobs).
+    provide_context(crate::screens::calibrate_state::CalibrateState::new());
     provide_context(crate::screens::position_state::PositionState::new());
     provide_context(crate::screens::thesis_state::ThesisState::new());
     if let Some(m) = query_param("motion").and_then(|m| Motion::parse(&m)) {

@@ -1,5 +1,7 @@
 //! App-wide state shared by the screens (provided as a Leptos context): the live plot buffers, the
 //! recording, the link's counters and messages, the active calibration and the calibration being built.
+//! The screens' own state (Calibrate, Position, Thesis) lives in `screens::*_state`, provided by `app::App`
+//! beside this one: nothing here imports a screen.
 //!
 //! Samples never go through a signal one by one: a batch from the source is folded into the decimated
 //! buffers (`StoredValue`, no reactivity), a dirty flag is set, and the animation-frame loop bumps
@@ -174,8 +176,6 @@ pub struct AppState {
     pub recording_version: RwSignal<u64>,
     /// Which recording `recording` is: bumped when a new one starts (Record) or is imported.
     pub recording_id: RwSignal<u64>,
-    /// The Calibrate screen's step, results and running jobs (they outlive the screen).
-    pub calibrate: crate::screens::calibrate_state::CalibrateState,
     /// The calibration applied to live data (the one selected in the library).
     pub active: RwSignal<Option<CalibrationSet>>,
     /// The library id of the active calibration.
@@ -221,7 +221,6 @@ impl AppState {
             recording_len: RwSignal::new(0),
             recording_version: RwSignal::new(0),
             recording_id: RwSignal::new(0),
-            calibrate: crate::screens::calibrate_state::CalibrateState::new(),
             active: RwSignal::new(None),
             active_id: RwSignal::new(None),
             draft: RwSignal::new(CalibrationSet {

@@ -469,11 +469,15 @@ async fn position_integrates_the_recording() {
 #[wasm_bindgen_test]
 async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why() {
     use imu_lab_web::screens::calibrate_jobs::Outcome;
+    use imu_lab_web::screens::calibrate_state::CalibrateState;
     use imu_lab_web::screens::calibrate_state::{Slot, Solved};
     use std::sync::Arc;
     let shown = RwSignal::new(true);
-    let (root, state) =
-        mount(move || view! { {move || shown.get().then(|| view! { <CalibrateScreen /> })} });
+    let cs = CalibrateState::new();
+    let (root, _state) = mount(move || {
+        provide_context(cs);
+        view! { {move || shown.get().then(|| view! { <CalibrateScreen /> })} }
+    });
     sleep(30).await;
     find(&root, "#step-acc").click();
     sleep(30).await;
@@ -496,8 +500,8 @@ async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why(
             seconds: 0.3,
         }))
     };
-    state.calibrate.slots[2][1].set(solved(Matrix3::identity() * 1.01, None));
-    state.calibrate.slots[2][0].set(solved(
+    cs.slots[2][1].set(solved(Matrix3::identity() * 1.01, None));
+    cs.slots[2][0].set(solved(
         Matrix3::identity(),
         Some("bias_a,y = -2.000 m/s^2 sits on the particle swarm's +-2 bound"),
     ));
@@ -506,7 +510,7 @@ async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why(
     shown.set(false);
     sleep(30).await;
     assert!(root.query_selector("#step-body-acc").unwrap().is_none());
-    assert!(!state.calibrate.shown.get_untracked());
+    assert!(!cs.shown.get_untracked());
     // Back: the same step and both boxes.
     shown.set(true);
     sleep(50).await;

@@ -7,7 +7,7 @@
 //! so far), then Solve in the worker with progress and Cancel, `thesis` and `improved` side by side, the
 //! parameters and quality numbers, before/after plots, and "Use this result" into the calibration being built.
 
-//! Everything the screen shows lives in the app state (`AppState::calibrate`, `calibrate_state`): the step,
+//! Everything the screen shows lives in the app state (`calibrate_state`, from the context at setup): the step,
 //! each box, the live gauge; the jobs run in the page's workers (one per method, `shared_worker`).
 
 use std::sync::Arc;
@@ -24,7 +24,9 @@ use super::calibrate_jobs::{
     failure_of, job_all, job_for, mag_noise_pct, outcome_of, recording_counts_for, recording_step,
     Outcome, Step,
 };
-use super::calibrate_state::{kind_index, method_index, GaugeView, Slot, Solved};
+use super::calibrate_state::{
+    kind_index, method_index, use_calibrate_state, CalibrateState, GaugeView, Slot, Solved,
+};
 use super::library::open_library;
 use super::shared_worker::{method_worker, method_worker_if_spawned};
 use crate::plot::canvas::ScatterCanvas;
@@ -108,8 +110,7 @@ fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
 
 /// Starts (or stops) a recording for the current step: a new recording makes this step's results stale
 /// and empties the live gauge.
-fn record(state: AppState) {
-    let cs = state.calibrate;
+fn record(state: AppState, cs: CalibrateState) {
     if state.recording_on.get_untracked() {
         state.stop_recording();
         return;
@@ -126,8 +127,7 @@ fn record(state: AppState) {
 
 /// Solves the current step with each of `methods`, each as its own job in its method's worker, so each
 /// result shows as soon as it lands. A method whose job is still running is not started twice.
-fn solve(state: AppState, methods: &[Method], whole: bool) {
-    let cs = state.calibrate;
+fn solve(state: AppState, cs: CalibrateState, methods: &[Method], whole: bool) {
     let Some(kind) = cs.step.get_untracked().kind() else {
         return;
     };
@@ -214,7 +214,7 @@ fn solve(state: AppState, methods: &[Method], whole: bool) {
                         .try_with_untracked(|d| d.get(kind).is_none())
                         .unwrap_or(false);
                     if let Some(set) = solved.outcome.set.clone() {
-                        spread_whole_set(state, kind, method, &set, &solved);
+                        spread_whole_set(state, cs, kind, method, &set, &solved);
                     } else if solved.failure.is_none()
                         && current == Some(true)
                         && (method == Method::Improved || first)
@@ -253,12 +253,12 @@ fn solve(state: AppState, methods: &[Method], whole: bool) {
 /// to save.
 fn spread_whole_set(
     state: AppState,
+    cs: CalibrateState,
     kind: SensorKind,
     method: Method,
     set: &CalibrationSet,
     solved: &Solved,
 ) {
-    let cs = state.calibrate;
     let mi = method_index(method);
     let mut all_good = solved.failure.is_none();
     for other in [
@@ -313,8 +313,7 @@ fn spread_whole_set(
 
 /// Cancels the current step's running jobs. A worker runs one job at a time, so cancelling terminates
 /// that method's worker: a job of another step queued on it is cancelled too (and says so in its box).
-fn cancel(state: AppState, kind: SensorKind) {
-    let cs = state.calibrate;
+fn cancel(cs: CalibrateState, kind: SensorKind) {
     for m in [Method::Thesis, Method::Improved] {
         let mi = method_index(m);
         if cs.slots[kind_index(kind)][mi].with_untracked(|s| matches!(s, Slot::Running)) {
@@ -328,8 +327,7 @@ fn cancel(state: AppState, kind: SensorKind) {
 }
 
 /// Puts a result into the calibration being built.
-fn use_result(state: AppState, kind: SensorKind, m: Method) {
-    let cs = state.calibrate;
+fn use_result(state: AppState, cs: CalibrateState, kind: SensorKind, m: Method) {
     let solved = cs.slots[kind_index(kind)][method_index(m)].with_untracked(|s| match s {
         Slot::Solved(o) => Some(o.clone()),
         _ => None,
@@ -368,7 +366,7 @@ fn use_result(state: AppState, kind: SensorKind, m: Method) {
 /// The thesis result beside the improved one, for the sensors whose calibration norms fix only up to a rotation
 /// (magnetometer, accelerometer): whether the two are the same calibration in another gauge.
 fn equivalence_note(
-    state: AppState,
+    cs: CalibrateState,
     kind: SensorKind,
     m: Method,
     cal: &SensorCalibration,
@@ -377,12 +375,11 @@ fn equivalence_note(
     if m != Method::Thesis || kind == SensorKind::Gyrometer {
         return None;
     }
-    let improved = state.calibrate.slots[kind_index(kind)][method_index(Method::Improved)].with(
-        |s| match s {
+    let improved =
+        cs.slots[kind_index(kind)][method_index(Method::Improved)].with(|s| match s {
             Slot::Solved(o) => Some(o.outcome.calibration.model),
             _ => None,
-        },
-    )?;
+        })?;
     let (pct, bias) = gauge_difference(&cal.model, &improved)?;
     let unit = kind.unit();
     Some(if pct < SAME_UP_TO_ROTATION_PCT {
@@ -394,8 +391,7 @@ fn equivalence_note(
 
 /// One method's box: not solved, running (progress, Cancel), error, failed (the reason; the numbers can be
 /// inspected), stale, or solved with "Use this result".
-fn result_box(state: AppState, kind: SensorKind, m: Method) -> impl IntoView {
-    let cs = state.calibrate;
+fn result_box(state: AppState, cs: CalibrateState, kind: SensorKind, m: Method) -> impl IntoView {
     let slot = cs.slots[kind_index(kind)][method_index(m)];
     let progress = cs.progress[kind_index(kind)][method_index(m)];
     let in_use = move |cal: &SensorCalibration| state.draft.with(|d| d.get(kind) == Some(cal));
@@ -409,7 +405,7 @@ fn result_box(state: AppState, kind: SensorKind, m: Method) -> impl IntoView {
                     <div class="running">
                         <progress class="solve-progress" max="1" value=move || progress.get().0></progress>
                         <span class="stage">{move || { let (f, s) = progress.get(); format!("{:.0}% {s}", f * 100.0) }}</span>
-                        <button class="small solve-cancel" on:click=move |_| cancel(state, kind)>"Cancel"</button>
+                        <button class="small solve-cancel" on:click=move |_| cancel(cs, kind)>"Cancel"</button>
                     </div>
                 }.into_any(),
                 Slot::Error(e) => view! { <p class="error" role="alert">{e}</p> }.into_any(),
@@ -430,16 +426,16 @@ fn result_box(state: AppState, kind: SensorKind, m: Method) -> impl IntoView {
                                 <p class="failed-reason" role="status"><strong>"Failed: "</strong>{why.clone()}</p>
                                 <details><summary>"Inspect the numbers"</summary>
                                     {params_view(&cal, &o.outcome)}
-                                    <button class="small use-anyway" on:click=move |_| use_result(state, kind, m)>"Use it anyway"</button>
+                                    <button class="small use-anyway" on:click=move |_| use_result(state, cs, kind, m)>"Use it anyway"</button>
                                 </details>
                             </div>
                         }.into_any(),
                         (None, false) => view! {
                             <div class="solved">
                                 <p class="hint">{head}</p>
-                                {equivalence_note(state, kind, m, &cal).map(|t| view! { <p class="equivalence-note">{t}</p> })}
+                                {equivalence_note(cs, kind, m, &cal).map(|t| view! { <p class="equivalence-note">{t}</p> })}
                                 {params_view(&cal, &o.outcome)}
-                                <button class="use-result" disabled=used on:click=move |_| use_result(state, kind, m)>
+                                <button class="use-result" disabled=used on:click=move |_| use_result(state, cs, kind, m)>
                                     {if used { "In use" } else { "Use this result" }}
                                 </button>
                             </div>
@@ -454,7 +450,7 @@ fn result_box(state: AppState, kind: SensorKind, m: Method) -> impl IntoView {
 #[component]
 pub fn CalibrateScreen() -> impl IntoView {
     let state = use_app_state();
-    let cs = state.calibrate;
+    let cs = use_calibrate_state();
     let step = cs.step;
     cs.shown.set(true);
     on_cleanup(move || {
@@ -776,7 +772,7 @@ pub fn CalibrateScreen() -> impl IntoView {
     let capture_bar = move |here: Step| {
         view! {
             <div class="toolbar capture">
-                <button id="calibrate-record" class:recording=move || state.recording_on.get() on:click=move |_| record(state)>
+                <button id="calibrate-record" class:recording=move || state.recording_on.get() on:click=move |_| record(state, cs)>
                     {move || if state.recording_on.get() { "Stop" } else { "Record" }}
                 </button>
                 <span id="calibrate-samples">{move || {
@@ -794,15 +790,15 @@ pub fn CalibrateScreen() -> impl IntoView {
         let busy = move || cs.running(kind);
         view! {
             <div class="toolbar solve">
-                <button id="solve-both" disabled=busy on:click=move |_| solve(state, &[Method::Thesis, Method::Improved], false)>"Solve: thesis and improved"</button>
-                <button id="solve-improved" disabled=busy on:click=move |_| solve(state, &[Method::Improved], false)>"Solve: improved only"</button>
-                <button id="solve-thesis" disabled=busy on:click=move |_| solve(state, &[Method::Thesis], false)>"Solve: thesis only"</button>
+                <button id="solve-both" disabled=busy on:click=move |_| solve(state, cs, &[Method::Thesis, Method::Improved], false)>"Solve: thesis and improved"</button>
+                <button id="solve-improved" disabled=busy on:click=move |_| solve(state, cs, &[Method::Improved], false)>"Solve: improved only"</button>
+                <button id="solve-thesis" disabled=busy on:click=move |_| solve(state, cs, &[Method::Thesis], false)>"Solve: thesis only"</button>
                 {(kind != SensorKind::Magnetometer).then(|| view! {
                     <button id="solve-all" disabled=busy title="calibrate_all: accelerometer first with 9 or more still poses (it defines the body frame), then the magnetometer turned into that frame, then the gyrometer against gravity; the frame check says whether the three agree"
-                        on:click=move |_| solve(state, &[Method::Improved], true)>"Calibrate the whole board (one frame)"</button>
+                        on:click=move |_| solve(state, cs, &[Method::Improved], true)>"Calibrate the whole board (one frame)"</button>
                 })}
                 {move || busy().then(|| view! {
-                    <button id="solve-cancel" on:click=move |_| cancel(state, kind)>"Cancel"</button>
+                    <button id="solve-cancel" on:click=move |_| cancel(cs, kind)>"Cancel"</button>
                 })}
             </div>
         }
@@ -810,8 +806,8 @@ pub fn CalibrateScreen() -> impl IntoView {
     let results_view = move |kind: SensorKind| {
         view! {
             <div class="side-by-side">
-                {result_box(state, kind, Method::Thesis)}
-                {result_box(state, kind, Method::Improved)}
+                {result_box(state, cs, kind, Method::Thesis)}
+                {result_box(state, cs, kind, Method::Improved)}
             </div>
         }
     };

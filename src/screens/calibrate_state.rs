@@ -1,6 +1,9 @@
-//! The Calibrate screen's state, held by the app (`AppState::calibrate`) rather than by the screen, so that
-//! leaving Calibrate and coming back keeps the step, the results and the live gauge, and a running solve
-//! keeps running (its future holds only these app-lived signals) and reports while another tab is shown.
+//! The Calibrate screen's state, held by the app (provided as a context by `app::App`, beside `AppState`)
+//! rather than by the screen, so that leaving Calibrate and coming back keeps the step, the results and the
+//! live gauge, and a running solve keeps running (its future holds only these app-lived signals) and reports
+//! while another tab is shown. The screen takes it from the context once, at setup (`use_calibrate_state`),
+//! and hands it to its event handlers and job completions explicitly: those run without a reactive owner,
+//! where `use_context` finds nothing.
 
 use std::sync::Arc;
 
@@ -144,6 +147,12 @@ impl Default for CalibrateState {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// The Calibrate state from context (provided by `app::App`); a fresh one outside the app. Call it in
+/// component setup only, never in an event handler or a job's completion (no owner there).
+pub fn use_calibrate_state() -> CalibrateState {
+    use_context::<CalibrateState>().unwrap_or_default()
 }
 
 #[cfg(test)]
