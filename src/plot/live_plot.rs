@@ -4,7 +4,7 @@
 //! caption, tick label and legend entry by adding a `<span>` to the page and reading its size, which forces
 //! a layout of the whole document each time. So the plot is split in two:
 //! - the **background** (white, caption, mesh, tick labels, "waiting for data") is drawn by plotters once
-//!   on an offscreen canvas, and again only when its key changes (canvas size, y range);
+//!   on an offscreen canvas, and again only when its key changes (canvas size or scale, y range);
 //! - each frame composites in wasm (`super::raster`): a copy of the background's pixels, the traces as one
 //!   vertical run of pixels per column from the min to the max (in the background chart's pixel mapping),
 //!   and the legend (drawn once per set of layers) on top; one `putImageData` hands the frame to the canvas.
@@ -17,11 +17,13 @@ use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ImageData};
 
 use super::decimate::{value_range, MinMaxBuffer};
+use super::plot_size::{PlotSize, LEGEND_FONT_CSS_PX, TICK_FONT_CSS_PX};
 use super::raster::{PixelRect, Rgba};
+use super::resize::{mark_font, size_of};
 use super::sticky_range::StickyRange;
 use super::ticks::{tick_decimals, tick_label};
 use super::time_series::{
-    draw_axes, draw_err, pale, root_of, LayerStyle, PlotError, CHANNEL_COLORS, X_LABELS, Y_LABELS,
+    draw_axes, draw_err, root_of, LayerStyle, PlotError, CHANNEL_COLORS, X_LABELS, Y_LABELS,
 };
 
 /// Pixel mapping of a chart's plotting area: data (relative s, the unit) to canvas pixels.
@@ -154,8 +156,8 @@ pub struct LiveLayer<'a, const N: usize> {
 /// What the background was drawn for: a new key means a new background.
 #[derive(Debug, Clone, PartialEq)]
 struct BackgroundKey {
-    width: u32,
-    height: u32,
+    /// The canvas's backing store and scale (`super::resize`).
+    size: PlotSize,
     /// `None`: no data ("waiting for data" on a -1..1 axis).
     y: Option<(f64, f64)>,
 }
@@ -169,8 +171,8 @@ struct Background {
 }
 
 struct Legend {
-    /// Label and style of every entry.
-    key: Vec<(String, LayerStyle)>,
+    /// Label and style of every entry, and the scale it was drawn at.
+    key: (Vec<(String, LayerStyle)>, f64),
     pixels: Rgba,
 }
 
@@ -219,20 +221,14 @@ fn pixels_of(ctx: &CanvasRenderingContext2d, width: u32, height: u32) -> Result<
     })
 }
 
-/// Colour and width (px) of a channel's trace.
-fn trace_of(style: LayerStyle, ch: usize) -> ([u8; 3], u32) {
-    let base = CHANNEL_COLORS[ch % CHANNEL_COLORS.len()];
-    match style {
-        LayerStyle::Solid => ([base.0, base.1, base.2], 2),
-        LayerStyle::Faint => {
-            let p = pale(base);
-            ([p.0, p.1, p.2], 1)
-        }
-    }
+/// Colour and width (device px at `size`'s scale) of a channel's trace.
+fn trace_of(style: LayerStyle, ch: usize, size: &PlotSize) -> ([u8; 3], u32) {
+    let (c, w) = style.trace(CHANNEL_COLORS[ch % CHANNEL_COLORS.len()], size);
+    ([c.0, c.1, c.2], w)
 }
 
-const LEGEND_FONT: &str = "11px sans-serif";
-const LEGEND_ROW_PX: f64 = 16.0;
+/// Height of a legend row, CSS px.
+const LEGEND_ROW_CSS_PX: f64 = 17.0;
 
 impl<const N: usize> LivePlot<N> {
     pub fn new(
@@ -271,14 +267,17 @@ impl<const N: usize> LivePlot<N> {
         if self.background.as_ref().map(|b| &b.key) == Some(&key) {
             return Ok(());
         }
+        let size = key.size;
         let canvas = match self.background.take() {
-            Some(b) if b.key.width == key.width && b.key.height == key.height => b.canvas,
-            _ => offscreen(key.width, key.height)?,
+            Some(b) if (b.key.size.width, b.key.size.height) == (size.width, size.height) => {
+                b.canvas
+            }
+            _ => offscreen(size.width, size.height)?,
         };
         let x = (-self.window_s, 0.0);
         let y = key.y.unwrap_or((-1.0, 1.0));
         let (p0, p1) = {
-            let root = root_of(&canvas)?;
+            let (root, ctx) = root_of(&canvas)?;
             let caption = format!(
                 "{} ({}), last {:.0} s",
                 self.title, self.unit, self.window_s
@@ -288,6 +287,8 @@ impl<const N: usize> LivePlot<N> {
             let dy = tick_decimals(y.0, y.1, Y_LABELS);
             let chart = draw_axes(
                 &root,
+                &ctx,
+                &size,
                 &caption,
                 x,
                 y,
@@ -301,18 +302,18 @@ impl<const N: usize> LivePlot<N> {
         };
         let ctx = context_of(&canvas)?;
         if key.y.is_none() {
-            ctx.set_font("14px sans-serif");
+            ctx.set_font(&size.font(14.0));
             ctx.set_fill_style_str("rgb(0,0,0)");
             ctx.set_text_align("center");
             ctx.fill_text(
                 "waiting for data",
-                f64::from(key.width) / 2.0,
-                f64::from(key.height) / 2.0,
+                f64::from(size.width) / 2.0,
+                f64::from(size.height) / 2.0,
             )
             .map_err(draw_err)?;
             ctx.set_text_align("start");
         }
-        let pixels = pixels_of(&ctx, key.width, key.height)?;
+        let pixels = pixels_of(&ctx, size.width, size.height)?;
         self.redraws += 1;
         self.background = Some(Background {
             key,
@@ -330,25 +331,32 @@ impl<const N: usize> LivePlot<N> {
 
     fn ensure_legend(
         &mut self,
-        key: Vec<(String, LayerStyle)>,
+        entries: Vec<(String, LayerStyle)>,
         max_w: f64,
+        size: &PlotSize,
     ) -> Result<(), PlotError> {
+        let key = (entries, size.scale);
         if self.legend.as_ref().map(|l| &l.key) == Some(&key) {
             return Ok(());
         }
+        let entries = &key.0;
+        let font = size.font(LEGEND_FONT_CSS_PX);
+        let row_px = size.px(LEGEND_ROW_CSS_PX);
+        let (pad, swatch, gap) = (size.px(4.0), size.px(14.0), size.px(4.0));
         // Lay the entries out in rows as wide as the plotting area allows.
         let probe = offscreen(1, 1)?;
         let pctx = context_of(&probe)?;
-        pctx.set_font(LEGEND_FONT);
+        pctx.set_font(&font);
         let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new()];
-        let mut x = 4.0;
+        let mut x = pad;
         let mut width = 0.0f64;
-        for (i, (label, _)) in key.iter().enumerate() {
-            let w = 18.0 + pctx.measure_text(label).map_err(draw_err)?.width() + 10.0;
+        for (i, (label, _)) in entries.iter().enumerate() {
+            let w =
+                swatch + gap + pctx.measure_text(label).map_err(draw_err)?.width() + size.px(10.0);
             let row_used = rows.last().is_some_and(|r| !r.is_empty());
             if x + w > max_w && row_used {
                 rows.push(Vec::new());
-                x = 4.0;
+                x = pad;
             }
             if let Some(r) = rows.last_mut() {
                 r.push((i, x));
@@ -358,26 +366,33 @@ impl<const N: usize> LivePlot<N> {
         }
         let (w, h) = (
             width.ceil() as u32,
-            (rows.len() as f64 * LEGEND_ROW_PX + 4.0).ceil() as u32,
+            (rows.len() as f64 * row_px + size.px(4.0)).ceil() as u32,
         );
         let canvas = offscreen(w, h)?;
         let ctx = context_of(&canvas)?;
         ctx.set_fill_style_str("rgba(255,255,255,0.8)");
         ctx.fill_rect(0.0, 0.0, f64::from(w), f64::from(h));
+        let border = f64::from(size.px_u(1.0));
         ctx.set_stroke_style_str("rgb(200,200,200)");
-        ctx.set_line_width(1.0);
-        ctx.stroke_rect(0.5, 0.5, f64::from(w) - 1.0, f64::from(h) - 1.0);
-        ctx.set_font(LEGEND_FONT);
+        ctx.set_line_width(border);
+        ctx.stroke_rect(
+            border / 2.0,
+            border / 2.0,
+            f64::from(w) - border,
+            f64::from(h) - border,
+        );
+        ctx.set_font(&font);
         ctx.set_text_baseline("middle");
         for (r, row) in rows.iter().enumerate() {
-            let y = 2.0 + (r as f64 + 0.5) * LEGEND_ROW_PX;
+            let y = size.px(2.0) + (r as f64 + 0.5) * row_px;
             for &(i, x) in row {
-                let (label, style) = &key[i];
-                let (rgb, lw) = trace_of(*style, i % N.max(1));
+                let (label, style) = &entries[i];
+                let (rgb, lw) = trace_of(*style, i % N.max(1), size);
                 ctx.set_fill_style_str(&format!("rgb({},{},{})", rgb[0], rgb[1], rgb[2]));
-                ctx.fill_rect(x, (y - f64::from(lw) / 2.0).round(), 14.0, f64::from(lw));
+                ctx.fill_rect(x, (y - f64::from(lw) / 2.0).round(), swatch, f64::from(lw));
                 ctx.set_fill_style_str("rgb(0,0,0)");
-                ctx.fill_text(label, x + 18.0, y).map_err(draw_err)?;
+                ctx.fill_text(label, x + swatch + gap, y)
+                    .map_err(draw_err)?;
             }
         }
         let pixels = pixels_of(&ctx, w, h)?;
@@ -397,12 +412,17 @@ impl<const N: usize> LivePlot<N> {
             .and_then(|l| l.buffer.time_range())
             .map(|(_, t1)| t1);
         let data = t_end.and_then(|_| value_range(layers.iter().flat_map(|l| l.buffer.buckets())));
+        // The backing store and scale cached on the canvas by the resize observer: no layout read here.
+        let size = size_of(canvas);
         let key = BackgroundKey {
-            width: canvas.width(),
-            height: canvas.height(),
+            size,
             y: self.y.update(data),
         };
+        let before = self.redraws;
         self.ensure_background(key)?;
+        if self.redraws != before {
+            mark_font(canvas, &size, TICK_FONT_CSS_PX);
+        }
         let Some(bg) = self.background.as_ref() else {
             return Err(PlotError::NoContext);
         };
@@ -418,7 +438,7 @@ impl<const N: usize> LivePlot<N> {
             };
             for layer in layers {
                 for ch in 0..N {
-                    let (rgb, lw) = trace_of(layer.style, ch);
+                    let (rgb, lw) = trace_of(layer.style, ch, &size);
                     column_spans(
                         layer
                             .buffer
@@ -454,9 +474,13 @@ impl<const N: usize> LivePlot<N> {
                     })
                 })
                 .collect();
-            self.ensure_legend(legend_key, w - 12.0)?;
+            self.ensure_legend(legend_key, w - size.px(12.0), &size)?;
             if let Some(lg) = &self.legend {
-                self.frame.blend(&lg.pixels, l as i64 + 6, t as i64 + 4);
+                self.frame.blend(
+                    &lg.pixels,
+                    (l + size.px(6.0)) as i64,
+                    (t + size.px(4.0)) as i64,
+                );
             }
         }
         let img = ImageData::new_with_u8_clamped_array_and_sh(

@@ -7,6 +7,9 @@
 use nalgebra::{Matrix3, Vector3};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
+use super::caption::wrap;
+use super::plot_size::LEGEND_FONT_CSS_PX;
+use super::resize::{mark_font, size_of};
 use super::time_series::PlotError;
 
 /// The viewing direction, changed by dragging.
@@ -104,7 +107,8 @@ pub struct ScatterSpec<'a> {
     pub unit: &'a str,
 }
 
-/// Draws the scatter. At most `max_points` points per set are drawn (evenly thinned).
+/// Draws the scatter at the canvas's size (`super::resize`; text, dots and lines in CSS px times its
+/// scale). At most `max_points` points per set are drawn (evenly thinned).
 pub fn draw_scatter(
     canvas: &HtmlCanvasElement,
     spec: &ScatterSpec,
@@ -113,7 +117,9 @@ pub fn draw_scatter(
 ) -> Result<(), PlotError> {
     let ctx: CanvasRenderingContext2d =
         super::context::context_2d(canvas).ok_or(PlotError::NoContext)?;
-    let (w, h) = (canvas.width() as f64, canvas.height() as f64);
+    let size = size_of(canvas);
+    let (w, h) = (f64::from(size.width), f64::from(size.height));
+    let px = |css: f64| size.px(css);
     ctx.set_fill_style_str("#ffffff");
     ctx.fill_rect(0.0, 0.0, w, h);
     let origin = (w / 2.0, h / 2.0);
@@ -136,8 +142,8 @@ pub fn draw_scatter(
     };
 
     // Axes through the centre, labelled.
-    ctx.set_line_width(1.0);
-    ctx.set_font("11px sans-serif");
+    ctx.set_line_width(f64::from(size.px_u(1.0)));
+    ctx.set_font(&size.font(LEGEND_FONT_CSS_PX));
     for (axis, name, color) in [
         (Vector3::x(), "x", "#d62728"),
         (Vector3::y(), "y", "#2ca02c"),
@@ -151,7 +157,7 @@ pub fn draw_scatter(
         ctx.line_to(b.0, b.1);
         ctx.stroke();
         ctx.set_fill_style_str(color);
-        ctx.fill_text(name, b.0 + 3.0, b.1 - 3.0)
+        ctx.fill_text(name, b.0 + px(3.0), b.1 - px(3.0))
             .map_err(|e| PlotError::Draw(format!("{e:?}")))?;
     }
 
@@ -179,10 +185,11 @@ pub fn draw_scatter(
     for set in spec.sets {
         ctx.set_fill_style_str(set.color);
         let step = (set.points.len() / max_points.max(1)).max(1);
+        let dot = f64::from(size.px_u(2.0));
         for p in set.points.iter().step_by(step) {
             let (x, y, _) = proj(p);
             if x.is_finite() && y.is_finite() {
-                ctx.fill_rect(x - 1.0, y - 1.0, 2.0, 2.0);
+                ctx.fill_rect(x - dot / 2.0, y - dot / 2.0, dot, dot);
             }
         }
     }
@@ -196,7 +203,7 @@ pub fn draw_scatter(
             ctx.arc(
                 x,
                 y,
-                if front { 4.0 } else { 2.5 },
+                px(if front { 4.0 } else { 2.5 }),
                 0.0,
                 std::f64::consts::TAU,
             )
@@ -220,29 +227,33 @@ pub fn draw_scatter(
     }
 
     // Legend.
-    let mut y = 16.0;
+    let mut y = px(17.0);
     for set in spec.sets {
         ctx.set_fill_style_str(set.color);
-        ctx.fill_rect(8.0, y - 8.0, 10.0, 10.0);
+        ctx.fill_rect(px(8.0), y - px(9.0), px(10.0), px(10.0));
         ctx.set_fill_style_str("#333333");
         ctx.fill_text(
             &format!("{} ({} points)", set.name, set.points.len()),
-            24.0,
+            px(24.0),
             y,
         )
         .map_err(|e| PlotError::Draw(format!("{e:?}")))?;
-        y += 16.0;
+        y += px(17.0);
     }
+    // The hint at the bottom, wrapped to the width (a phone's scatter is 360 CSS px).
     ctx.set_fill_style_str("#666666");
-    ctx.fill_text(
-        &format!(
-            "drag or use the arrow keys to rotate; axes span +-{:.1} {}",
-            reach, spec.unit
-        ),
-        8.0,
-        h - 8.0,
-    )
-    .map_err(|e| PlotError::Draw(format!("{e:?}")))?;
+    let hint = format!(
+        "drag or use the arrow keys to rotate; axes span +-{:.1} {}",
+        reach, spec.unit
+    );
+    let lines = wrap(&hint, w - px(16.0), &|s| {
+        ctx.measure_text(s).map(|m| m.width()).unwrap_or(0.0)
+    });
+    for (i, line) in lines.iter().rev().enumerate() {
+        ctx.fill_text(line, px(8.0), h - px(8.0) - i as f64 * px(16.0))
+            .map_err(|e| PlotError::Draw(format!("{e:?}")))?;
+    }
+    mark_font(canvas, &size, LEGEND_FONT_CSS_PX);
     let sets: Vec<(&str, &[Vector3<f64>])> = spec.sets.iter().map(|s| (s.name, s.points)).collect();
     let covered = spec
         .coverage

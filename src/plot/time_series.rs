@@ -3,14 +3,22 @@
 //! The input is always decimated first (`super::decimate`): one min/max bucket per pixel column, so a
 //! redraw costs O(width) whatever the sample rate. Each channel is drawn as one polyline that visits the
 //! min and the max of every column, which is exactly what a full-resolution trace would light up.
+//!
+//! Every plot is drawn at its canvas's backing size (`super::resize`: the displayed size times
+//! devicePixelRatio) with fonts, line widths and margins in CSS px times the canvas's scale
+//! (`super::plot_size::PlotSize`).
 
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters_canvas::CanvasBackend;
-use web_sys::HtmlCanvasElement;
+use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
+use super::caption::draw_caption;
 use super::decimate::{value_range, Bucket};
+use super::plot_size::{labels_along, PlotSize, LEGEND_FONT_CSS_PX, TICK_FONT_CSS_PX};
+use super::resize::{mark_font, size_of};
 use super::ticks::{tick_decimals, tick_label};
 
 /// Colours of the x, y and z channels (and of a fourth, e.g. a norm).
@@ -24,10 +32,21 @@ pub const CHANNEL_COLORS: [RGBColor; 4] = [
 /// How a layer of traces is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LayerStyle {
-    /// Full colour, 1.5 px: the main data (calibrated when a calibration is active).
+    /// Full colour, 2 CSS px: the main data (calibrated when a calibration is active).
     Solid,
-    /// Pale, 1 px: the data it is compared against (raw data under calibrated data, measured vs predicted).
+    /// Pale, 1 CSS px: the data it is compared against (raw data under calibrated data, measured vs
+    /// predicted).
     Faint,
+}
+
+impl LayerStyle {
+    /// The trace's colour for `base` and its width in device px at `size`'s scale.
+    pub(crate) fn trace(self, base: RGBColor, size: &PlotSize) -> (RGBColor, u32) {
+        match self {
+            LayerStyle::Solid => (base, size.px_u(2.0)),
+            LayerStyle::Faint => (pale(base), size.px_u(1.0)),
+        }
+    }
 }
 
 /// One set of `N` channels on a plot.
@@ -67,15 +86,43 @@ pub(crate) fn pale(c: RGBColor) -> RGBColor {
     RGBColor(mix(c.0), mix(c.1), mix(c.2))
 }
 
+/// A white drawing area over the whole of `canvas`, and the canvas's 2D context (created with
+/// `willReadFrequently` before plotters asks for it, `super::context`).
 pub(crate) fn root_of(
     canvas: &HtmlCanvasElement,
-) -> Result<DrawingArea<CanvasBackend, Shift>, PlotError> {
-    // Creates the context with `willReadFrequently` before plotters asks for it (`super::context`).
-    super::context::context_2d(canvas).ok_or(PlotError::NoContext)?;
+) -> Result<(DrawingArea<CanvasBackend, Shift>, CanvasRenderingContext2d), PlotError> {
+    let ctx = super::context::context_2d(canvas).ok_or(PlotError::NoContext)?;
     let backend = CanvasBackend::with_canvas_object(canvas.clone()).ok_or(PlotError::NoContext)?;
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
-    Ok(root)
+    Ok((root, ctx))
+}
+
+/// A line style of `css_px` CSS px in `color`.
+fn line(color: RGBColor, css_px: f64, size: &PlotSize) -> ShapeStyle {
+    color.stroke_width(size.px_u(css_px))
+}
+
+/// The tick-label font at `size`'s scale.
+fn tick_font(size: &PlotSize) -> FontDesc<'static> {
+    ("sans-serif", size.px(TICK_FONT_CSS_PX)).into_font()
+}
+
+/// "waiting for data" in the middle of an empty plot.
+fn draw_waiting(
+    root: &DrawingArea<CanvasBackend, Shift>,
+    size: &PlotSize,
+) -> Result<(), PlotError> {
+    let style = ("sans-serif", size.px(14.0))
+        .into_font()
+        .into_text_style(root)
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    root.draw(&Text::new(
+        "waiting for data",
+        (size.width as i32 / 2, size.height as i32 / 2),
+        style,
+    ))
+    .map_err(draw_err)
 }
 
 /// Pads a value range so flat signals still get a visible axis.
@@ -95,24 +142,46 @@ pub(crate) const Y_LABELS: usize = 5;
 /// The legend of the labelled series, upper left on a pale box (every chart draws it alike).
 fn draw_legend(
     chart: &mut ChartContext<'_, CanvasBackend, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    size: &PlotSize,
 ) -> Result<(), PlotError> {
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperLeft)
         .background_style(WHITE.mix(0.75))
-        .border_style(RGBColor(200, 200, 200))
-        .label_font(("sans-serif", 11))
+        .border_style(line(RGBColor(200, 200, 200), 1.0, size))
+        .label_font(("sans-serif", size.px(LEGEND_FONT_CSS_PX)))
+        .legend_area_size(size.px_i(22.0))
+        .margin(size.px_i(8.0))
         .draw()
         .map_err(draw_err)
 }
 
-/// At most this many tick labels on each axis of a path chart.
-const PATH_LABELS: usize = 10;
+/// A legend entry's line sample, 14 CSS px long.
+fn legend_line(
+    style: ShapeStyle,
+    size: &PlotSize,
+) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    let len = size.px_i(14.0);
+    move |(x, y)| PathElement::new(vec![(x, y), (x + len, y)], style)
+}
 
-/// A time-series chart on `root`: caption, mesh with tick labels, over `x` (s) and `y` (the unit). Shared by
-/// [`draw_series`] and the live plots' cached background (`super::live_plot`), so both look the same.
+/// At most this many tick labels on each axis of a path chart, each needing this many CSS px across.
+const PATH_LABELS: usize = 10;
+const PATH_LABEL_CSS_PX: f64 = 50.0;
+
+/// CSS px a time-series x tick label ("-10.5 s") needs, gap included.
+const X_LABEL_CSS_PX: f64 = 50.0;
+/// CSS px a tick label needs vertically, gap included.
+const Y_LABEL_CSS_PX: f64 = 24.0;
+
+/// A time-series chart on `root` (`ctx` its context, `size` its size): caption (wrapped to the width),
+/// mesh with tick labels, over `x` (s) and `y` (the unit). Shared by [`draw_series`] and the live plots'
+/// cached background (`super::live_plot`), so both look the same.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn draw_axes<'a>(
     root: &DrawingArea<CanvasBackend, Shift>,
+    ctx: &CanvasRenderingContext2d,
+    size: &PlotSize,
     caption: &str,
     x: (f64, f64),
     y: (f64, f64),
@@ -120,23 +189,31 @@ pub(crate) fn draw_axes<'a>(
     y_label: &dyn Fn(&f64) -> String,
 ) -> Result<ChartContext<'a, CanvasBackend, Cartesian2d<RangedCoordf64, RangedCoordf64>>, PlotError>
 {
+    let margin = 6.0;
+    let caption_px = draw_caption(ctx, size, caption, margin)?;
+    let (x_area, y_area) = (24.0, 52.0);
     let mut chart = ChartBuilder::on(root)
-        .margin(6)
+        .margin(size.px_i(margin))
+        .margin_top(size.px_i(2.0 * margin) + caption_px.round() as i32)
         // Room for half of the last x tick label ("0 s"), which sits on the right edge.
-        .margin_right(16)
-        .caption(caption, ("sans-serif", 14))
-        .x_label_area_size(22)
-        .y_label_area_size(52)
+        .margin_right(size.px_i(16.0))
+        .x_label_area_size(size.px_i(x_area))
+        .y_label_area_size(size.px_i(y_area))
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(draw_err)?;
+    let plot_w = size.css_width() - y_area - 22.0;
+    let plot_h = size.css_height() - x_area - 3.0 * margin - caption_px / size.scale;
     chart
         .configure_mesh()
-        .x_labels(X_LABELS)
-        .y_labels(Y_LABELS)
+        .x_labels(labels_along(plot_w, X_LABEL_CSS_PX, X_LABELS))
+        .y_labels(labels_along(plot_h, Y_LABEL_CSS_PX, Y_LABELS))
         // Bold grid lines only: the light ones cost dozens of canvas strokes per redraw.
         .max_light_lines(0)
-        .light_line_style(RGBColor(238, 238, 238))
-        .bold_line_style(RGBColor(220, 220, 220))
+        .light_line_style(line(RGBColor(238, 238, 238), 1.0, size))
+        .bold_line_style(line(RGBColor(220, 220, 220), 1.0, size))
+        .axis_style(line(BLACK, 1.0, size))
+        .set_all_tick_mark_size(size.px_i(4.0))
+        .label_style(tick_font(size))
         .x_label_formatter(x_label)
         .y_label_formatter(y_label)
         .draw()
@@ -151,7 +228,8 @@ pub fn draw_series<const N: usize>(
     spec: &SeriesSpec<N>,
     layers: &[Layer<N>],
 ) -> Result<(), PlotError> {
-    let root = root_of(canvas)?;
+    let size = size_of(canvas);
+    let (root, ctx) = root_of(canvas)?;
     let all = layers.iter().flat_map(|l| l.buckets.iter());
     let (lo, hi) = value_range(all)
         .map(|(a, b)| padded(a, b))
@@ -179,15 +257,21 @@ pub fn draw_series<const N: usize>(
     );
     let x_label = |t: &f64| format!("{} s", tick_label(*t, dx));
     let y_label = |v: &f64| tick_label(*v, dy);
-    let mut chart = draw_axes(&root, &caption, (t0, t1), (lo, hi), &x_label, &y_label)?;
+    let mut chart = draw_axes(
+        &root,
+        &ctx,
+        &size,
+        &caption,
+        (t0, t1),
+        (lo, hi),
+        &x_label,
+        &y_label,
+    )?;
     let mut any = false;
     for layer in layers {
         for ch in 0..N {
             let base = CHANNEL_COLORS[ch % CHANNEL_COLORS.len()];
-            let (color, width) = match layer.style {
-                LayerStyle::Solid => (base, 2),
-                LayerStyle::Faint => (pale(base), 1),
-            };
+            let (color, width) = layer.style.trace(base, &size);
             let points = layer
                 .buckets
                 .iter()
@@ -206,22 +290,17 @@ pub fn draw_series<const N: usize>(
                 .draw_series(LineSeries::new(points, style))
                 .map_err(draw_err)?
                 .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+                .legend(legend_line(style, &size));
             any |= !layer.buckets.is_empty();
         }
     }
     if any {
-        draw_legend(&mut chart)?;
+        draw_legend(&mut chart, &size)?;
     } else {
-        let (w, h) = root.dim_in_pixel();
-        root.draw(&Text::new(
-            "waiting for data",
-            (w as i32 / 2 - 50, h as i32 / 2),
-            ("sans-serif", 14).into_font(),
-        ))
-        .map_err(draw_err)?;
+        draw_waiting(&root, &size)?;
     }
     root.present().map_err(draw_err)?;
+    mark_font(canvas, &size, TICK_FONT_CSS_PX);
     let all = layers
         .iter()
         .rev()
@@ -251,8 +330,8 @@ pub fn draw_path(
     reference: Option<(&str, &[(f64, f64)])>,
     marks: Option<(&str, &[(f64, f64)])>,
 ) -> Result<(), PlotError> {
-    let root = root_of(canvas)?;
-    let (w, h) = root.dim_in_pixel();
+    let size = size_of(canvas);
+    let (root, ctx) = root_of(canvas)?;
     let finite_of = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
         pts.iter()
             .copied()
@@ -276,9 +355,16 @@ pub fn draw_path(
     if !x0.is_finite() {
         (x0, x1, y0, y1) = (-1.0, 1.0, -1.0, 1.0);
     }
-    // Equal scales: widen the narrower axis to the canvas's aspect ratio.
+    let margin = 6.0;
+    let caption_px = draw_caption(&ctx, &size, &format!("{title} ({unit})"), margin)?;
+    let caption_css = caption_px / size.scale;
+    let (x_area, y_area) = (40.0, 62.0);
+    // The plotting area, CSS px.
+    let plot_w = (size.css_width() - y_area - 2.0 * margin).max(1.0);
+    let plot_h = (size.css_height() - x_area - 3.0 * margin - caption_css).max(1.0);
+    // Equal scales: widen the narrower axis to the plotting area's aspect ratio.
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
-    let aspect = (w.saturating_sub(74).max(1)) as f64 / (h.saturating_sub(66).max(1)) as f64;
+    let aspect = plot_w / plot_h;
     let half_y = ((y1 - y0) / 2.0).max((x1 - x0) / 2.0 / aspect).max(0.05) * 1.1;
     let half_x = half_y * aspect;
     let (xr, yr) = ((cx - half_x, cx + half_x), (cy - half_y, cy + half_y));
@@ -287,28 +373,35 @@ pub fn draw_path(
         tick_decimals(yr.0, yr.1, PATH_LABELS),
     );
     let mut chart = ChartBuilder::on(&root)
-        .margin(6)
-        .caption(format!("{title} ({unit})"), ("sans-serif", 14))
+        .margin(size.px_i(margin))
+        .margin_top(size.px_i(2.0 * margin) + caption_px.round() as i32)
         // Room for the tick labels and the axis names beside them.
-        .x_label_area_size(38)
-        .y_label_area_size(58)
+        .x_label_area_size(size.px_i(x_area))
+        .y_label_area_size(size.px_i(y_area))
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         .map_err(draw_err)?;
     chart
         .configure_mesh()
-        .x_labels(PATH_LABELS)
-        .y_labels(PATH_LABELS)
+        .x_labels(labels_along(plot_w, PATH_LABEL_CSS_PX, PATH_LABELS))
+        .y_labels(labels_along(plot_h, Y_LABEL_CSS_PX, PATH_LABELS))
         .x_label_formatter(&|v| tick_label(*v, dx))
         .y_label_formatter(&|v| tick_label(*v, dy))
         .x_desc(axis_names.0)
         .y_desc(axis_names.1)
-        .light_line_style(RGBColor(238, 238, 238))
+        // One light line between labels: ten (plotters' default) make a hatch on a phone's few labels.
+        .max_light_lines(1)
+        .light_line_style(line(RGBColor(238, 238, 238), 1.0, &size))
+        .bold_line_style(line(RGBColor(210, 210, 210), 1.0, &size))
+        .axis_style(line(BLACK, 1.0, &size))
+        .set_all_tick_mark_size(size.px_i(4.0))
+        .label_style(tick_font(&size))
+        .axis_desc_style(tick_font(&size))
         .draw()
         .map_err(draw_err)?;
     // Long tracks are thinned to about two points per pixel of width.
-    let step_of = |n: usize| (n / (2 * w.max(1) as usize)).max(1);
+    let step_of = |n: usize| (n / (2 * size.width.max(1) as usize)).max(1);
     if let Some((name, r)) = &reference {
-        let style = ShapeStyle::from(&CHANNEL_COLORS[3]).stroke_width(3);
+        let style = line(CHANNEL_COLORS[3], 3.0, &size);
         chart
             .draw_series(LineSeries::new(
                 r.iter().step_by(step_of(r.len())).copied(),
@@ -316,9 +409,9 @@ pub fn draw_path(
             ))
             .map_err(draw_err)?
             .label(*name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+            .legend(legend_line(style, &size));
     }
-    let style = ShapeStyle::from(&CHANNEL_COLORS[2]).stroke_width(2);
+    let style = line(CHANNEL_COLORS[2], 2.0, &size);
     chart
         .draw_series(LineSeries::new(
             finite.iter().step_by(step_of(finite.len())).copied(),
@@ -326,31 +419,41 @@ pub fn draw_path(
         ))
         .map_err(draw_err)?
         .label("track")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], style));
+        .legend(legend_line(style, &size));
     if let Some((name, m)) = marks {
         let dot = RGBColor(255, 127, 14);
+        let (r, lr, lx) = (size.px_u(2.0), size.px_u(3.0), size.px_i(7.0));
         chart
             .draw_series(
                 m.iter()
                     .filter(|p| p.0.is_finite() && p.1.is_finite())
-                    .map(|&p| Circle::new(p, 2, dot.filled())),
+                    .map(|&p| Circle::new(p, r, dot.filled())),
             )
             .map_err(draw_err)?
             .label(name)
-            .legend(move |(x, y)| Circle::new((x + 7, y), 3, dot.filled()));
+            .legend(move |(x, y)| Circle::new((x + lx, y), lr, dot.filled()));
     }
     if let (Some(&first), Some(&last)) = (finite.first(), finite.last()) {
         chart
-            .draw_series([Circle::new(first, 5, CHANNEL_COLORS[1].filled())])
+            .draw_series([Circle::new(
+                first,
+                size.px_u(5.0),
+                CHANNEL_COLORS[1].filled(),
+            )])
             .map_err(draw_err)?;
         chart
-            .draw_series([Cross::new(last, 6, CHANNEL_COLORS[0].stroke_width(2))])
+            .draw_series([Cross::new(
+                last,
+                size.px_u(6.0),
+                line(CHANNEL_COLORS[0], 2.0, &size),
+            )])
             .map_err(draw_err)?;
     }
     if reference.is_some() || marks.is_some() {
-        draw_legend(&mut chart)?;
+        draw_legend(&mut chart, &size)?;
     }
     root.present().map_err(draw_err)?;
+    mark_font(canvas, &size, TICK_FONT_CSS_PX);
     let mut alt = super::alt_text::path_alt(&format!("{title} ({unit})"), axis_names, &finite);
     if let Some((name, r)) = &reference {
         alt.push_str("; ");
