@@ -8,6 +8,14 @@ const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 // The text of a method's box.
 const box = (page, method) => page.locator(`.result[data-method="${method}"]`);
 
+// Record on a step over the stopped recording of an earlier check (never exported): the page asks first
+// (issue 18 item 6, as on Live); discard it and record.
+async function recordOver(page) {
+  await page.click('#calibrate-record');
+  await page.click('#calibrate-record-confirm-replace', { timeout: 3000 });
+  await page.waitForFunction(() => document.querySelector('#calibrate-record')?.textContent === 'Stop', null, { timeout: 3000 });
+}
+
 export async function runCalibrateChecks(h) {
   const { check, assert, waitFor, context, server, pageErrors } = h;
   const page = await context.newPage();
@@ -52,6 +60,37 @@ export async function runCalibrateChecks(h) {
     liveGaps = num(await page.locator('#mag-live-gaps').innerText());
     await shot('calibrate-coverage');
     return `good enough after ${reached[0]} s of tumbling (${reached[1]} regions, ${reached[2]} % gaps); at Stop ${await page.locator('#mag-live-regions').innerText()}, ${liveGaps} % gaps`;
+  });
+
+  await check('Calibrate 6 (issue 18 item 6): Record on a step asks before replacing a stopped, unexported recording; Cancel keeps it; the question fits 390 px', async () => {
+    const before = await page.locator('#calibrate-samples').innerText();
+    await page.click('#calibrate-record');
+    await page.waitForSelector('#calibrate-record-confirm', { timeout: 3000 });
+    const q = await page.locator('#calibrate-record-confirm').innerText();
+    assert(/was not exported/.test(q) && /Export it first/.test(q) && /Discard it and record/.test(q), q);
+    assert((await page.locator('#calibrate-record').innerText()) === 'Record', 'it started recording anyway');
+    await page.click('#step-gyr');
+    assert(!(await page.locator('#calibrate-record-confirm').count()), 'the question followed to another step');
+    await page.click('#step-mag');
+    await page.click('#calibrate-record');
+    await page.waitForSelector('#calibrate-record-confirm', { timeout: 3000 });
+    const wide = page.viewportSize();
+    await page.setViewportSize({ width: 390, height: 844 });
+    await page.waitForTimeout(300);
+    const fit = await page.evaluate(() => {
+      const r = document.querySelector('#calibrate-record-confirm').getBoundingClientRect();
+      const buttons = [...document.querySelectorAll('#calibrate-record-confirm button')].map((b) => b.getBoundingClientRect());
+      return { right: r.right, scroll: document.documentElement.scrollWidth, inner: window.innerWidth,
+        buttons: buttons.every((b) => b.right <= window.innerWidth + 0.5 && b.height >= 24) };
+    });
+    await shot('calibrate-record-confirm-390');
+    await page.setViewportSize(wide);
+    assert(fit.scroll <= fit.inner && fit.right <= fit.inner + 0.5 && fit.buttons, `at 390 px: ${JSON.stringify(fit)}`);
+    await page.click('#calibrate-record-confirm-cancel');
+    await page.waitForTimeout(500);
+    const after = await page.locator('#calibrate-samples').innerText();
+    assert(after === before && !(await page.locator('#calibrate-record-confirm').count()), `${before} -> ${after}`);
+    return `asked: "${q.slice(0, 90)}..."; Cancel kept "${after}"; fits 390 px`;
   });
 
   let landed = {};
@@ -105,7 +144,7 @@ export async function runCalibrateChecks(h) {
       detail = 'thesis passed';
     }
     // Eight seconds of tumbling leave half the sphere unvisited: the fit is flagged (or refused outright).
-    await page.click('#calibrate-record');
+    await recordOver(page);
     await page.waitForTimeout(300);
     assert(await box(page, 'improved').locator('.stale').count() === 1, 'the old result is not marked stale after a new recording started');
     await page.waitForTimeout(7700);
@@ -129,7 +168,7 @@ export async function runCalibrateChecks(h) {
     assert(before.startsWith('0 distinct still poses captured on this step'), before);
     await page.click('button:has-text("Simulated board: still poses")');
     await page.waitForTimeout(500);
-    await page.click('#calibrate-record');
+    await recordOver(page);
     const n = await waitFor(async () => {
       const t = await page.locator('#acc-pose-count').innerText();
       return num(t) >= 2 ? t : '';
@@ -138,12 +177,12 @@ export async function runCalibrateChecks(h) {
     await page.click('#step-mag');
     return `tumble recording: "${before.slice(0, 50)}..."; own recording: "${n.slice(0, 40)}..."`;
   });
-  await check('Calibrate (issue 18 items 3, 5): the whole board in one flow fills every step, Save holds the set, the frame check passes', async () => {
+  await check('Calibrate (issue 18 items 3, 5): the whole board in one flow fills every step, Save holds the set, the frame check passes, the body frame\'s heading is said to be a gauge (desktop and 390 px)', async () => {
     await page.click('#tab-calibrate');
     await page.click('#step-acc');
     await page.click('button:has-text("Simulated board: still poses")');
     await page.waitForTimeout(500);
-    await page.click('#calibrate-record');
+    await recordOver(page);
     // The simulated board holds 12 still poses (about 6 s each with its move): wait for 10 distinct ones.
     const count = await waitFor(async () => {
       const t = await page.locator('#acc-pose-count').innerText();
@@ -155,6 +194,7 @@ export async function runCalibrateChecks(h) {
     await page.waitForSelector('#step-body-acc .result[data-method="improved"] .solved', { timeout: 120000 });
     const acc = await box(page, 'improved').innerText();
     assert(/frame check passed/.test(acc), `accelerometer box: ${acc.slice(0, 400)}`);
+    assert(/Body frame: set by the accelerometer-first calibration; its heading \(rotation about the vertical\) is a gauge/.test(acc), `no heading-gauge note: ${acc.slice(0, 400)}`);
     await page.click('#step-mag');
     const mag = await box(page, 'improved').innerText();
     assert(!/not solved yet/.test(mag) && /calibrated with the other two/.test(mag), `magnetometer step: ${mag.slice(0, 300)}`);
@@ -163,6 +203,18 @@ export async function runCalibrateChecks(h) {
     assert(/magnetometer, gyrometer, accelerometer/.test(save), save.slice(0, 300));
     const frame = await page.locator('#save-frame-check').innerText();
     assert(/^frame check passed/.test(frame), frame);
+    // Issue 18 done-when 1: the result and the set to save say that the body frame's heading is a gauge.
+    const gauge = await page.locator('#save-heading-gauge').innerText();
+    assert(/accelerometer-first/.test(gauge) && /gauge/.test(gauge) && /0\.30 %/.test(gauge), gauge);
+    const wide = page.viewportSize();
+    await page.setViewportSize({ width: 390, height: 844 });
+    await page.waitForTimeout(300);
+    const fit = await page.evaluate(() => {
+      const r = document.querySelector('#save-heading-gauge').getBoundingClientRect();
+      return { right: r.right, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
+    });
+    await page.setViewportSize(wide);
+    assert(fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, `at 390 px: ${JSON.stringify(fit)}`);
     await page.click('#step-mag');
     return `${count.slice(0, 60)}...; ${frame.slice(0, 160)}`;
   });

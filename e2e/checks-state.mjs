@@ -143,6 +143,51 @@ export async function runStateChecks(h) {
     return `raw ${raw.gap} m; selected but not applied ${kept.gap} m ("${notApplied.slice(0, 90)}..."); ticked on ${forced.gap} m`;
   });
 
+  await check('State 3 (issue 18 item 3): with an accelerometer-first whole-board calibration applied, Position says the body frame\'s heading is a gauge (not for a per-sensor set); it wraps at 390 px', async () => {
+    // The x-io walk with "sim desk" (per-sensor methods) ticked on: no word on the body frame.
+    await page.click('#tab-position');
+    assert(await page.locator('#position-apply-cal').isChecked(), 'sim desk not ticked on');
+    assert(!(await page.locator('#position-heading-gauge').count()), 'a per-sensor set said the accelerometer-first frame');
+    // A whole-board set: gyrometer fitted to the gravity directions between the poses (calibrate_all's accel-first order).
+    const whole = JSON.parse(simCalibration());
+    whole.name = 'sim whole board';
+    whole.gyrometer.method = 'improved: gravity directions between still poses (imu_tk-like), Levenberg-Marquardt; bias from the poses';
+    const file = path.join(TMP, 'sim-whole.json');
+    fs.writeFileSync(file, JSON.stringify(whole, null, 2));
+    await page.click('#tab-library');
+    await page.setInputFiles('#library-import', file);
+    const pick = async (name) => {
+      const row = page.locator(`.library-row[data-name="${name}"]`).first();
+      await row.waitFor({ timeout: 10000 });
+      await row.locator('input[type=radio]').check();
+      await waitFor(async () => row.locator('input[type=radio]').isChecked(), 5000, `${name} selected`);
+    };
+    await pick('sim whole board');
+    await page.click('#tab-position');
+    // Another calibration: the tick is asked again (x-io file), so tick it on.
+    if (!(await page.locator('#position-apply-cal').isChecked())) await page.check('#position-apply-cal');
+    const note = await page.locator('#position-heading-gauge').innerText({ timeout: 3000 });
+    assert(/accelerometer-first/.test(note) && /heading/.test(note) && /gauge/.test(note) && /0\.30 %/.test(note) && /8\.4 deg/.test(note), note);
+    // Unticked (raw data): no note.
+    await page.uncheck('#position-apply-cal');
+    assert(!(await page.locator('#position-heading-gauge').count()), 'the note stayed on raw data');
+    await page.check('#position-apply-cal');
+    const wide = page.viewportSize();
+    await page.setViewportSize({ width: 390, height: 844 });
+    await page.waitForTimeout(300);
+    const fit = await page.evaluate(() => {
+      const r = document.querySelector('#position-heading-gauge').getBoundingClientRect();
+      return { right: r.right, height: r.height, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
+    });
+    await page.setViewportSize(wide);
+    assert(fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, `at 390 px: ${JSON.stringify(fit)}`);
+    // Back to "sim desk" for the checks that follow.
+    await page.click('#tab-library');
+    await pick('sim desk');
+    await page.click('#tab-position');
+    return `"${note}"; 390 px: ${Math.round(fit.height)} px tall, within ${fit.inner} px`;
+  });
+
   await check('State 2: a PyShoe trial with the simulated-board calibration selected scores as raw (PyShoe ARMSE 0.031 m) and says why', async () => {
     await importFile(TRIAL);
     await page.click('#tab-position');

@@ -92,6 +92,8 @@ async function main() {
       await page.click('#step-mag');
       await page.waitForSelector('#mag-live-scatter');
       await page.click('#calibrate-record');
+      // The Live recording above was not exported: Record asks first (issue 18 item 6).
+      await page.click('#calibrate-record-confirm-replace', { timeout: 3000 });
       // Tumble until the gauge says the sphere is covered well enough to solve (the simulated board tumbles by
       // default; about 45 s): a shorter recording's fit is flagged as failed and not put in the calibration.
       await page.waitForSelector('#mag-coverage-state.good', { timeout: 90000 });

@@ -3,6 +3,7 @@
 // Screens, plots and app state (web-ui).
 #[cfg(target_arch = "wasm32")]
 pub mod app;
+pub mod data_units;
 pub mod messages;
 pub mod plot;
 pub mod provenance;

@@ -26,7 +26,11 @@ fn nothing_below_the_screens_imports_a_screen() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut files = Vec::new();
     rust_files(&src, &mut files);
-    assert!(files.len() > 20, "found only {} files in {src:?}", files.len());
+    assert!(
+        files.len() > 20,
+        "found only {} files in {src:?}",
+        files.len()
+    );
     let screens = src.join("screens");
     let root = src.join("app.rs");
     let lib = src.join("lib.rs");

@@ -27,7 +27,9 @@ use super::calibrate_jobs::{
 use super::calibrate_state::{
     kind_index, method_index, use_calibrate_state, CalibrateState, GaugeView, Slot, Solved,
 };
+use super::frame_note::heading_gauge_note;
 use super::library::open_library;
+use super::record_guard::{record_action, replace_prompt, RecordAction};
 use super::shared_worker::{method_worker, method_worker_if_spawned};
 use crate::plot::canvas::ScatterCanvas;
 use crate::plot::{
@@ -104,17 +106,23 @@ fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
             </table>
             <p class="method-note">{cal.meta.method.clone()}</p>
             {o.chain.clone().map(|c| view! { <p class="method-note chain-note">{c}</p> })}
+            {o.set.as_ref().and_then(heading_gauge_note).map(|t| view! { <p class="method-note heading-gauge">{t}</p> })}
         </div>
     }
 }
 
-/// Starts (or stops) a recording for the current step: a new recording makes this step's results stale
-/// and empties the live gauge.
-fn record(state: AppState, cs: CalibrateState) {
-    if state.recording_on.get_untracked() {
-        state.stop_recording();
-        return;
+/// Record on a step: stops a running recording, asks (sets `ask`, `record_guard`) before replacing a
+/// stopped one that was neither exported nor imported, else starts one for the current step.
+fn record(state: AppState, cs: CalibrateState, ask: RwSignal<bool>) {
+    match record_action(&state) {
+        RecordAction::Stop => state.stop_recording(),
+        RecordAction::Ask => ask.set(true),
+        RecordAction::Start => start_step_recording(state, cs),
     }
+}
+
+/// Starts a recording for the current step: it makes this step's results stale and empties the live gauge.
+fn start_step_recording(state: AppState, cs: CalibrateState) {
     state.start_recording();
     let id = state.recording_id.get_untracked();
     let step = cs.step.get_untracked();
@@ -452,6 +460,10 @@ pub fn CalibrateScreen() -> impl IntoView {
     let state = use_app_state();
     let cs = use_calibrate_state();
     let step = cs.step;
+    // Record over a stopped, unexported recording asks first, as on Live (`record_guard`).
+    let ask_replace = RwSignal::new(false);
+    let export_calibrated =
+        move || state.active.with(|a| a.is_some()) && state.recording_use().apply;
     cs.shown.set(true);
     on_cleanup(move || {
         let _ = cs.shown.try_set(false);
@@ -761,7 +773,7 @@ pub fn CalibrateScreen() -> impl IntoView {
         view! {
             <button id=id class="step" class:current=move || step.get() == s
                 aria-current=move || (step.get() == s).then_some("step")
-                on:click=move |_| { step.set(s); cs.error.set(None); }>{s.label()}</button>
+                on:click=move |_| { step.set(s); cs.error.set(None); ask_replace.set(false); }>{s.label()}</button>
         }
     };
     let motion_button = move |m: Motion, label: &'static str| {
@@ -771,8 +783,9 @@ pub fn CalibrateScreen() -> impl IntoView {
     };
     let capture_bar = move |here: Step| {
         view! {
+            <>
             <div class="toolbar capture">
-                <button id="calibrate-record" class:recording=move || state.recording_on.get() on:click=move |_| record(state, cs)>
+                <button id="calibrate-record" class:recording=move || state.recording_on.get() on:click=move |_| record(state, cs, ask_replace)>
                     {move || if state.recording_on.get() { "Stop" } else { "Record" }}
                 </button>
                 <span id="calibrate-samples">{move || {
@@ -784,6 +797,8 @@ pub fn CalibrateScreen() -> impl IntoView {
                     }
                 }}</span>
             </div>
+            {replace_prompt(state, ask_replace, "calibrate-record", export_calibrated, move || start_step_recording(state, cs))}
+            </>
         }
     };
     let solve_bar = move |kind: SensorKind| {
@@ -953,6 +968,8 @@ pub fn CalibrateScreen() -> impl IntoView {
                                 None => String::new(),
                             })}
                         </p>
+                        {move || state.draft.with(|d| d.frame_check.as_ref().and(heading_gauge_note(d)))
+                            .map(|t| view! { <p class="hint" id="save-heading-gauge">{t}</p> })}
                         <label>"Name "<input id="save-name" prop:value=save_name on:input=move |ev| save_name.set(event_target_value(&ev)) /></label>
                         <p id="save-board">"Board (where its recordings came from; the calibration is applied by default only to this board's data): "<b>{move || state.draft.get().board}</b></p>
                         <button id="save-calibration" on:click=save>"Save to the library"</button>

@@ -5,9 +5,11 @@
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 
+use imu_core::calibration::SensorKind;
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
+use super::record_guard::{export_recording, record_action, replace_prompt, RecordAction};
 use crate::plot::{LayerStyle, LiveLayer, LivePlot, MinMaxBuffer, PlotCanvas};
 use crate::source::link_state::link_state;
 use crate::state::{use_app_state, AppState, LiveBuffers, LIVE_WINDOW_S};
@@ -18,6 +20,16 @@ enum Channel3 {
     Acc,
     Gyr,
     Mag,
+}
+
+impl Channel3 {
+    fn kind(self) -> SensorKind {
+        match self {
+            Channel3::Acc => SensorKind::Accelerometer,
+            Channel3::Gyr => SensorKind::Gyrometer,
+            Channel3::Mag => SensorKind::Magnetometer,
+        }
+    }
 }
 
 fn raw_and_cal(l: &LiveBuffers, c: Channel3) -> (&MinMaxBuffer<3>, &MinMaxBuffer<3>) {
@@ -34,20 +46,38 @@ fn live_plot3(
     state: AppState,
     node: NodeRef<Canvas>,
     title: &'static str,
-    unit: &'static str,
     c: Channel3,
     err: WriteSignal<Option<String>>,
 ) {
+    let kind = c.kind();
     let plot = Rc::new(RefCell::new(LivePlot::new(
         title,
-        unit,
+        kind.unit(),
         ["x", "y", "z"],
         LIVE_WINDOW_S,
     )));
+    let plot_unit = Cell::new(kind.unit());
     Effect::new(move |_| {
         state.frame.track();
         // Calibrated traces only where the calibration is applied (its own board, or ticked on).
         let calibrated = state.live_use().apply;
+        // The unit the source states (an imucal session's raw counts are not m/s^2, `data_units`).
+        let unit = {
+            let cal_board = calibrated
+                .then(|| {
+                    state
+                        .active
+                        .with_untracked(|a| a.as_ref().map(|a| a.board.clone()))
+                })
+                .flatten();
+            state
+                .data_board
+                .with(|b| crate::data_units::plot_unit(b, kind, cal_board.as_deref()))
+        };
+        if plot_unit.get() != unit {
+            plot_unit.set(unit);
+            *plot.borrow_mut() = LivePlot::new(title, unit, ["x", "y", "z"], LIVE_WINDOW_S);
+        }
         let Some(canvas) = node.get() else { return };
         let result = state.live.with_value(|l| {
             let (raw, cal) = raw_and_cal(l, c);
@@ -93,30 +123,9 @@ pub fn LiveScreen() -> impl IntoView {
     let gyr = NodeRef::<Canvas>::new();
     let mag = NodeRef::<Canvas>::new();
     let temp = NodeRef::<Canvas>::new();
-    live_plot3(
-        state,
-        acc,
-        "Accelerometer",
-        "m/s^2",
-        Channel3::Acc,
-        set_plot_error,
-    );
-    live_plot3(
-        state,
-        gyr,
-        "Gyrometer",
-        "rad/s",
-        Channel3::Gyr,
-        set_plot_error,
-    );
-    live_plot3(
-        state,
-        mag,
-        "Magnetometer",
-        "uT",
-        Channel3::Mag,
-        set_plot_error,
-    );
+    live_plot3(state, acc, "Accelerometer", Channel3::Acc, set_plot_error);
+    live_plot3(state, gyr, "Gyrometer", Channel3::Gyr, set_plot_error);
+    live_plot3(state, mag, "Magnetometer", Channel3::Mag, set_plot_error);
     let temp_plot = Rc::new(RefCell::new(LivePlot::new(
         "Temperature",
         "degC",
@@ -170,18 +179,12 @@ pub fn LiveScreen() -> impl IntoView {
         let v = link.get();
         link_state(state.connected.get(), v.frames, v.rate_hz, silent_s.get())
     };
-    // Record over a stopped recording that was neither exported nor imported asks first.
+    // Record over a stopped recording that was neither exported nor imported asks first (`record_guard`).
     let confirm_replace = RwSignal::new(false);
-    let record = move |_| {
-        if state.recording_on.get_untracked() {
-            state.stop_recording();
-        } else if !state.recording_saved.get_untracked()
-            && state.recording.with_value(|r| !r.is_empty())
-        {
-            confirm_replace.set(true);
-        } else {
-            state.start_recording();
-        }
+    let record = move |_| match record_action(&state) {
+        RecordAction::Stop => state.stop_recording(),
+        RecordAction::Ask => confirm_replace.set(true),
+        RecordAction::Start => state.start_recording(),
     };
     let (export_error, set_export_error) = signal(None::<String>);
     // Export raw or calibrated: by default as the recording is shown (`AppState::recording_use`).
@@ -193,43 +196,7 @@ pub fn LiveScreen() -> impl IntoView {
                 .unwrap_or_else(|| state.recording_use().apply)
     };
     let export_csv = move |_| {
-        let cal = if untrack(export_calibrated) {
-            state.active.get_untracked()
-        } else {
-            None
-        };
-        let info = crate::source::file::ExportInfo {
-            source: state.recording_board.get_untracked(),
-            calibration: cal
-                .as_ref()
-                .map(crate::provenance::calibrated_label)
-                .unwrap_or_else(|| "raw".into()),
-            exported_utc: String::from(js_sys::Date::new_0().to_iso_string()),
-        };
-        let file = state.recording.with_value(|r| {
-            (!r.is_empty()).then(|| match &cal {
-                Some(c) => crate::source::file::export_csv(&c.apply(r), &info),
-                None => crate::source::file::export_csv(r, &info),
-            })
-        });
-        match file {
-            None => set_export_error.set(Some(
-                "the recording is empty: press Record first, or import a file".into(),
-            )),
-            Some(f) => match crate::source::file::download(&f) {
-                Ok(()) => {
-                    set_export_error.set(None);
-                    if !state.recording_on.get_untracked() {
-                        state.recording_saved.set(true);
-                    }
-                    state.message_about(
-                        crate::messages::Topic::Recording,
-                        format!("exported {} ({})", f.file_name, info.calibration),
-                    );
-                }
-                Err(e) => set_export_error.set(Some(e)),
-            },
-        }
+        set_export_error.set(export_recording(state, untrack(export_calibrated)).err());
     };
     let rec_seconds = move || {
         state.recording_len.track();
@@ -284,23 +251,7 @@ pub fn LiveScreen() -> impl IntoView {
                 })}
                 {move || export_error.get().map(|e| view! { <span class="error" role="alert">{e}</span> })}
             </div>
-            {move || (confirm_replace.get() && !state.recording_saved.get()).then(|| {
-                let (n, secs) = state.recording.with_value(|r| (r.len(), match (r.t_s.first(), r.t_s.last()) {
-                    (Some(a), Some(b)) => b - a,
-                    _ => 0.0,
-                }));
-                view! {
-                    <p class="confirm" id="record-confirm" role="alert">
-                        {format!("The last recording ({n} samples, {secs:.1} s) was not exported. Record a new one over it? ")}
-                        <button id="record-confirm-export" class="small" on:click=move |ev| { export_csv(ev); }>"Export it first"</button>
-                        <button id="record-confirm-replace" class="small danger" on:click=move |_| {
-                            confirm_replace.set(false);
-                            state.start_recording();
-                        }>"Discard it and record"</button>
-                        <button id="record-confirm-cancel" class="small" on:click=move |_| confirm_replace.set(false)>"Cancel"</button>
-                    </p>
-                }
-            })}
+            {replace_prompt(state, confirm_replace, "record", export_calibrated, move || state.start_recording())}
             {move || plot_error.get().map(|e| view! { <p class="error">{e}</p> })}
             <div class="plots">
                 <PlotCanvas id="live-acc" node_ref=acc />

@@ -5,6 +5,7 @@
 #[cfg(target_arch = "wasm32")]
 pub mod about;
 pub mod dead_reckoning;
+pub mod frame_note;
 
 #[cfg(target_arch = "wasm32")]
 pub mod calibrate;
@@ -20,6 +21,8 @@ pub mod position_jobs;
 #[cfg(target_arch = "wasm32")]
 pub mod position_state;
 pub mod quality_labels;
+#[cfg(target_arch = "wasm32")]
+pub mod record_guard;
 #[cfg(target_arch = "wasm32")]
 pub mod shared_worker;
 #[cfg(target_arch = "wasm32")]

@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 
 use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
 
+use super::frame_note::heading_gauge_note;
 use super::position_jobs::{
     parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
 };
@@ -120,9 +121,30 @@ pub fn PositionScreen() -> impl IntoView {
         });
     };
 
+    // Data whose accelerometer or gyrometer is not in SI (an imucal session's raw counts, `data_units`).
+    let units_warning = move || {
+        let board = state.recording_board.get();
+        let cal_board = state
+            .recording_use()
+            .apply
+            .then(|| state.active.with(|a| a.as_ref().map(|a| a.board.clone())))
+            .flatten();
+        crate::data_units::tracking_units_warning(&board, cal_board.as_deref())
+    };
     Effect::new(move |_| {
         let Some(Ok(d)) = result.get() else { return };
         let columns = 600;
+        // Not metres when the data was not in SI: the axes say so.
+        let not_si = untrack(units_warning).is_some();
+        let (m, mps, mps2) = if not_si {
+            (
+                "not m: raw counts read as m/s^2",
+                "not m/s: raw counts read as m/s^2",
+                "raw counts (unit unknown)",
+            )
+        } else {
+            ("m", "m/s", "m/s^2")
+        };
         let draw3 = |node: NodeRef<Canvas>, title: &str, unit: &str, v: &[Vector3<f64>]| {
             if let Some(c) = node.get() {
                 let b = decimate(&d.t_s, &cols(v), columns);
@@ -143,15 +165,10 @@ pub fn PositionScreen() -> impl IntoView {
                 );
             }
         };
-        draw3(pos, "Position", "m", &d.position_m);
-        draw3(vel, "Velocity", "m/s", &d.velocity_mps);
+        draw3(pos, "Position", m, &d.position_m);
+        draw3(vel, "Velocity", mps, &d.velocity_mps);
         if let Some(a) = &d.acc_world {
-            draw3(
-                acc,
-                "Acceleration, gravity removed (world frame)",
-                "m/s^2",
-                a,
-            );
+            draw3(acc, "Acceleration, gravity removed (world frame)", mps2, a);
         }
         if let Some(c) = path.get() {
             let xy = |v: &[Vector3<f64>]| v.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>();
@@ -270,6 +287,9 @@ pub fn PositionScreen() -> impl IntoView {
                 let u = state.recording_use();
                 if u.why.is_empty() { "data: raw (no calibration selected in the Library)".to_string() } else { format!("data: {}: {}", u.label, u.why) }
             }}</p>
+            {move || state.recording_use().apply.then(|| state.active.with(|a| a.as_ref().and_then(heading_gauge_note))).flatten()
+                .map(|t| view! { <p class="hint" id="position-heading-gauge">{t}</p> })}
+            {move || units_warning().map(|w| view! { <p class="warning" id="position-units" role="status">{w}</p> })}
             {move || mode_reason.get().map(|r| view! { <p class="hint" id="position-mode-reason">{r}</p> })}
             {summary}
             <div class="plots">
