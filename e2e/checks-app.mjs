@@ -20,8 +20,8 @@ async function recordingSamples(page) {
 }
 
 // A fresh context (own storage) and page on the app, waiting until the simulated board streams.
-async function openApp(h, { viewport = { width: 1400, height: 1000 }, init, query = '', permissions } = {}) {
-  const context = await h.browser.newContext({ viewport, acceptDownloads: true });
+async function openApp(h, { viewport = { width: 1400, height: 1000 }, deviceScaleFactor = 1, init, query = '', permissions } = {}) {
+  const context = await h.browser.newContext({ viewport, deviceScaleFactor, acceptDownloads: true });
   if (permissions) await context.grantPermissions(permissions, { origin: h.server.url });
   if (init) await context.addInitScript(init);
   const page = await context.newPage();
@@ -432,6 +432,62 @@ export async function runAppChecks(h) {
     }
   });
 
+  // ---- 11 (issue 18 item 9). Plots drawn at their displayed size times devicePixelRatio, text >= 10 CSS px.
+  await check('app 11: every plot on Live, Calibrate and Position is drawn at its displayed size x devicePixelRatio with tick labels >= 10 CSS px (1280x800 at 2x, 390x844 at 3x), and follows a resize', async () => {
+    const report = [];
+    for (const [name, viewport, deviceScaleFactor, resized] of [
+      ['desktop', { width: 1280, height: 800 }, 2, { width: 900, height: 800 }],
+      ['phone', { width: 390, height: 844 }, 3, { width: 844, height: 390 }],
+    ]) {
+      const { context, page } = await openApp(h, { viewport, deviceScaleFactor, query: '?motion=stop-and-go' });
+      try {
+        await waitStreaming(h, page);
+        await page.click('#record');
+        await page.waitForTimeout(3000);
+        await page.click('#record');
+        await page.waitForTimeout(600);
+        const where = [];
+        const screens = [
+          ['live', async () => {}, ['live-acc', 'live-gyr', 'live-mag', 'live-temp']],
+          ['calibrate-mag', async () => { await page.click('#tab-calibrate'); await page.click('#step-mag'); }, ['mag-live-scatter']],
+          ['calibrate-gyr', async () => { await page.click('#step-gyr'); }, ['gyr-before']],
+          ['calibrate-acc', async () => { await page.click('#step-acc'); }, ['acc-before-after']],
+          ['position', async () => {
+            await page.click('#tab-position');
+            await page.click('#position-compute');
+            await page.waitForSelector('#position-summary', { timeout: 30000 });
+          }, ['position-xyz', 'position-path', 'position-velocity']],
+        ];
+        for (const [screen, open, drawn] of screens) {
+          await open();
+          await page.waitForTimeout(800);
+          const plots = await visiblePlots(page);
+          const problems = plotSizeProblems(plots, drawn, `${name} ${screen}`);
+          assert(problems.length === 0, problems.slice(0, 3).join(' | '));
+          const p = plots.find((c) => c.id === drawn[0]);
+          where.push(`${screen} ${plots.length} plots, ${p.id} ${p.cssW.toFixed(0)}x${p.cssH.toFixed(0)} CSS -> ${p.w}x${p.h}, font ${p.fontCss} CSS px`);
+          await page.screenshot({ path: path.join(h.OUT, `plots-${name}-${screen}.png`), fullPage: true });
+        }
+        // A resize (a narrower window, a phone turned on its side): the backing stores follow.
+        const before = (await visiblePlots(page)).find((c) => c.id === 'position-path');
+        await page.setViewportSize(resized);
+        await waitFor(async () => {
+          const p = (await visiblePlots(page)).find((c) => c.id === 'position-path');
+          return p && p.w !== before.w && Math.abs(p.w - p.cssW * p.dpr) <= 2;
+        }, 5000, `position-path resized from ${before.w} px`);
+        const plots = await visiblePlots(page);
+        const problems = plotSizeProblems(plots, ['position-xyz', 'position-path', 'position-velocity'], `${name} resized`);
+        assert(problems.length === 0, problems.slice(0, 3).join(' | '));
+        const after = plots.find((c) => c.id === 'position-path');
+        await page.screenshot({ path: path.join(h.OUT, `plots-${name}-resized.png`), fullPage: false });
+        report.push(`${name} ${viewport.width}px at ${deviceScaleFactor}x: ${where.join('; ')}; resized to ${resized.width}px: position-path ${before.w} -> ${after.w} px`);
+      } finally {
+        await context.close();
+      }
+    }
+    return report.join(' || ');
+  });
+
   // ---- 10. Console: no failed load, no deprecation or readback warning, the worker started cleanly.
   await check('app 10: the console is clean (no 404, no deprecated init, no readback warning)', async () => {
     const { context, page, consoleLines, failedLoads } = await openApp(h, { query: '?motion=stop-and-go' });
@@ -472,6 +528,51 @@ export async function runAppChecks(h) {
     assert(bytes < 1.5e6, `${wasm[0]} is ${bytes} bytes`);
     return `page ${bytes} bytes, worker ${worker} bytes`;
   });
+}
+
+// Every plot canvas on screen: its backing store, displayed size (CSS px), the device pixel ratio and the
+// tick-label font its drawing used (data-font-px, device px; data-font-css-px, CSS px).
+async function visiblePlots(page) {
+  return page.evaluate(() =>
+    [...document.querySelectorAll('figure.plot canvas')]
+      .filter((c) => c.getClientRects().length > 0 && c.getBoundingClientRect().width > 0)
+      .map((c) => {
+        const r = c.getBoundingClientRect();
+        return {
+          id: c.id,
+          w: c.width,
+          h: c.height,
+          cssW: r.width,
+          cssH: r.height,
+          clientW: c.clientWidth,
+          dpr: window.devicePixelRatio,
+          fontPx: c.dataset.fontPx === undefined ? NaN : Number(c.dataset.fontPx),
+          fontCss: c.dataset.fontCssPx === undefined ? NaN : Number(c.dataset.fontCssPx),
+        };
+      }),
+  );
+}
+
+// What is wrong with the plots' sizes: a backing store not within 2 px of the displayed size times the ratio,
+// a tick font under 10 CSS px (from the font's device px and the canvas's own scale, and as the plot says),
+// or one of the `drawn` plots missing or never drawn.
+function plotSizeProblems(plots, drawn, where) {
+  const problems = [];
+  for (const id of drawn) {
+    const p = plots.find((c) => c.id === id);
+    if (!p) problems.push(`${where}: no visible #${id}`);
+    else if (!(p.fontPx > 0)) problems.push(`${where}: #${id} was not drawn (no data-font-px)`);
+  }
+  for (const p of plots) {
+    if (Math.abs(p.w - p.cssW * p.dpr) > 2 || Math.abs(p.h - p.cssH * p.dpr) > 2) {
+      problems.push(`${where}: #${p.id} is ${p.w}x${p.h} px displayed at ${p.cssW.toFixed(1)}x${p.cssH.toFixed(1)} CSS px x ${p.dpr}`);
+    }
+    if (p.fontPx > 0) {
+      const shown = (p.fontPx * p.cssW) / p.w;
+      if (!(shown >= 10) || !(p.fontCss >= 10)) problems.push(`${where}: #${p.id} tick labels ${shown.toFixed(1)} CSS px (says ${p.fontCss})`);
+    }
+  }
+  return problems;
 }
 
 // Everything on the page that is wider than the viewport, and every visible control outside it or too
