@@ -6,6 +6,10 @@
 //! `cargo run --release -p imu-core --example heading_drift` with the track defaults; env knobs to try a
 //! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
+//! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
+//! gyro bias too), `SMOOTH=0` forward filter only, `SLY=1`
+//! the smoother's backward pass carries no heading (`smooth_leaves_yaw`),
+//! `CONING=1` the two-sample attitude step with its coning term,
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
@@ -44,7 +48,30 @@ fn options() -> TrackOptions {
     if let Some(m) = env_f("MAG") {
         o.magnetometer = Some(m > 0.0);
     }
+    if let Some(b) = env_f("ZLY") {
+        o.zupt_leaves_yaw = b > 0.0;
+        o.zupt_leaves_yaw_bias = b > 1.0;
+    }
+    if let Some(b) = env_f("CONING") {
+        o.coning = b > 0.0;
+    }
+    if let Some(b) = env_f("SLY") {
+        o.smooth_leaves_yaw = b > 0.0;
+    }
+    if let Some(b) = env_f("SMOOTH") {
+        o.smooth = b > 0.0;
+    }
     o
+}
+
+/// The heading the zero-velocity updates applied on `rec` with the track's own stances, deg: the sum of
+/// their yaw corrections (`EskfTrack::zupt_yaw_rad`).
+fn zupt_yaw_deg(rec: &imu_core::Recording, stance: &[bool], o: &TrackOptions) -> f64 {
+    let (Ok(acc), Ok(gyr)) = (rec.acc(), rec.gyr()) else {
+        return f64::NAN;
+    };
+    imu_core::navigation::zupt_eskf::run(&rec.t_s, acc, gyr, None, stance, &o.eskf(), &mut |_| true)
+        .map_or(f64::NAN, |e| e.zupt_yaw_rad.to_degrees())
 }
 
 fn main() -> Result<(), String> {
@@ -52,8 +79,11 @@ fn main() -> Result<(), String> {
     let o = options();
     let mut tsv = String::from("trial\tt_s\twalked_m\terror_deg\n");
     let mut series = Vec::new();
-    println!("| trial | s | walked m | strides | heading at 0.8 m deg | stride heading RMS deg | drift deg/min | drift deg/100 m | turned deg | deg per turn | ours PyShoe-aligned m | least squares m | PyShoe best m | ratio |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| trial | s | walked m | strides | heading at 0.8 m deg | stride heading RMS deg | drift deg/min | drift deg/100 m | turned deg | deg per turn | ours PyShoe-aligned m | least squares m | PyShoe best m | ratio | ZUPT yaw deg | ZUPT yaw deg/min | forward-only drift deg/min |");
+    println!(
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    let (mut drifts, mut fwd_drifts, mut zupt_rates) = (Vec::new(), Vec::new(), Vec::new());
     let mut ratios = Vec::new();
     for t in &all {
         let mut uniform = t.data.recording.clone();
@@ -72,8 +102,17 @@ fn main() -> Result<(), String> {
         let walked = h.strides.last().map_or(0.0, |s| s.walked_m);
         let ratio = s.armse_m / t.info.best_error_m;
         ratios.push(ratio);
+        let minutes = (rec.t_s.last().copied().unwrap_or(0.0) - rec.t_s[0]) / 60.0;
+        let zy = zupt_yaw_deg(rec, &tr.stance, &o);
+        let fo = TrackOptions { smooth: false, ..o };
+        let fwd = track(rec, None, &fo, &mut Silent).map_err(|e| e.to_string())?;
+        let hf =
+            heading::heading_report(&rec.t_s, &fwd.position_m, &t.data.vicon_m, &fwd.footfalls);
+        drifts.push(h.drift_deg_per_min);
+        fwd_drifts.push(hf.drift_deg_per_min);
+        zupt_rates.push(zy / minutes);
         println!(
-            "| {} | {:.0} | {:.1} | {} | {:+.2} | {:.2} | {:+.2} | {:+.2} | {:+.0} | {:+.2} | {:.4} | {:.4} | {:.3} | {:.2} |",
+            "| {} | {:.0} | {:.1} | {} | {:+.2} | {:.2} | {:+.2} | {:+.2} | {:+.0} | {:+.2} | {:.4} | {:.4} | {:.3} | {:.2} | {:+.2} | {:+.2} | {:+.2} |",
             t.info.trial,
             rec.t_s.last().copied().unwrap_or(0.0),
             walked,
@@ -87,7 +126,10 @@ fn main() -> Result<(), String> {
             s.armse_m,
             s.armse_least_squares_m,
             t.info.best_error_m,
-            ratio
+            ratio,
+            zy,
+            zy / minutes,
+            hf.drift_deg_per_min
         );
         for st in &h.strides {
             tsv.push_str(&format!(
@@ -97,6 +139,40 @@ fn main() -> Result<(), String> {
         }
         series.push((t.info.trial.clone(), h.strides));
     }
+    let med_abs = |v: &[f64]| {
+        let mut a: Vec<f64> = v
+            .iter()
+            .filter(|x| x.is_finite())
+            .map(|x| x.abs())
+            .collect();
+        a.sort_by(f64::total_cmp);
+        a.get(a.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let keep: Vec<usize> = (0..drifts.len())
+        .filter(|&i| drifts[i].is_finite())
+        .collect();
+    let drifts: Vec<f64> = keep.iter().map(|&i| drifts[i]).collect();
+    let zupt_rates: Vec<f64> = keep.iter().map(|&i| zupt_rates[i]).collect();
+    let n = drifts.len() as f64;
+    let (mx, my) = (
+        zupt_rates.iter().sum::<f64>() / n,
+        drifts.iter().sum::<f64>() / n,
+    );
+    let cov: f64 = zupt_rates
+        .iter()
+        .zip(&drifts)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum();
+    let vx: f64 = zupt_rates.iter().map(|x| (x - mx).powi(2)).sum();
+    let vy: f64 = drifts.iter().map(|y| (y - my).powi(2)).sum();
+    println!(
+        "median |drift| {:.2} deg/min (forward only {:.2}); median |ZUPT yaw| {:.2} deg/min; \
+         correlation of ZUPT yaw rate with the drift {:+.2}",
+        med_abs(&drifts),
+        med_abs(&fwd_drifts),
+        med_abs(&zupt_rates),
+        cov / (vx * vy).sqrt()
+    );
     ratios.sort_by(f64::total_cmp);
     println!(
         "in sample with these options: median ratio {:.2}, worst {:.2}",

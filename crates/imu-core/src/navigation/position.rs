@@ -97,6 +97,18 @@ pub struct TrackOptions {
     /// Initial gyro bias from the mean rate at the start (false: zero; `EskfOptions::gyro_bias_from_rest`).
     #[serde(default)]
     pub gyro_bias_from_rest: bool,
+    /// Zero-velocity updates leave heading alone (`EskfOptions::zupt_leaves_yaw`); false: the optimal update.
+    #[serde(default)]
+    pub zupt_leaves_yaw: bool,
+    /// ... and the vertical gyro bias (`EskfOptions::zupt_leaves_yaw_bias`).
+    #[serde(default)]
+    pub zupt_leaves_yaw_bias: bool,
+    /// Two-sample attitude step with the coning term (`EskfOptions::coning`); false: the end sample.
+    #[serde(default)]
+    pub coning: bool,
+    /// The smoother's backward pass carries no heading (`EskfOptions::smooth_leaves_yaw`).
+    #[serde(default)]
+    pub smooth_leaves_yaw: bool,
     /// Heading from the magnetometer where the field is clean: `None` = when a magnetometer calibration
     /// is given, `Some(true)` = whenever the recording has a magnetometer, `Some(false)` = never.
     pub magnetometer: Option<bool>,
@@ -146,6 +158,10 @@ impl Default for TrackOptions {
             // choice (`benches/position_cv.rs`); the mean rate of a foot's "still" start is no bias.
             align_samples: 0,
             gyro_bias_from_rest: false,
+            zupt_leaves_yaw: false,
+            zupt_leaves_yaw_bias: false,
+            coning: false,
+            smooth_leaves_yaw: false,
             magnetometer: None,
             level_floor: Some(LevelFloorOptions::default()),
             quadrature: Rule::Trapezoid,
@@ -178,6 +194,25 @@ impl TrackOptions {
             align_samples: 0,
             gyro_bias_from_rest: true,
             ..TrackOptions::default()
+        }
+    }
+
+    /// The filter settings these options imply (`zupt_eskf::run`).
+    pub fn eskf(&self) -> EskfOptions {
+        EskfOptions {
+            noise: self.noise,
+            zero_rate: self.zero_rate,
+            yaw_rate_hold_rad_s: self.yaw_rate_hold_rad_s,
+            init_gyr_bias_rad_s: self.gyr_bias_floor_rad_s,
+            align_samples: self.align_samples,
+            gyro_bias_from_rest: self.gyro_bias_from_rest,
+            zupt_leaves_yaw: self.zupt_leaves_yaw,
+            zupt_leaves_yaw_bias: self.zupt_leaves_yaw_bias,
+            coning: self.coning,
+            smooth_leaves_yaw: self.smooth_leaves_yaw,
+            level_floor: self.level_floor,
+            smooth: self.smooth,
+            ..EskfOptions::default()
         }
     }
 
@@ -346,17 +381,7 @@ pub fn track(
     let mag = if use_mag { rec.mag.as_deref() } else { None };
     let (position_m, velocity_mps, heading, height_resets, smoothed) = match opts.method {
         TrackMethod::Zupt => {
-            let eo = EskfOptions {
-                noise: opts.noise,
-                zero_rate: opts.zero_rate,
-                yaw_rate_hold_rad_s: opts.yaw_rate_hold_rad_s,
-                init_gyr_bias_rad_s: opts.gyr_bias_floor_rad_s,
-                align_samples: opts.align_samples,
-                gyro_bias_from_rest: opts.gyro_bias_from_rest,
-                level_floor: opts.level_floor,
-                smooth: opts.smooth,
-                ..EskfOptions::default()
-            };
+            let eo = opts.eskf();
             let mut cancelled = false;
             let mut report = |k: usize| {
                 let ok = progress.report(k as f64 / n as f64, "zero-velocity-aided filter");

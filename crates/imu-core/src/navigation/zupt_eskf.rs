@@ -106,6 +106,32 @@ pub struct EskfOptions {
     /// and that rate is then integrated as a false bias, a heading drift, for the whole walk).
     #[serde(default)]
     pub gyro_bias_from_rest: bool,
+    /// Zero-velocity updates leave heading alone: the yaw row of their gain is zeroed (the Joseph form of
+    /// that suboptimal gain keeps P consistent: it differs from the optimal update only in P's yaw-yaw
+    /// entry, which is not reduced). A stance's velocity error then corrects velocity, tilt and the
+    /// biases but never yaw through the yaw-velocity cross-covariance the swing's horizontal acceleration
+    /// builds ([f]x dtheta, Eq. of `error_state::phi_vec`): a foot that is not quite still, an
+    /// accelerometer error or a lever arm would otherwise turn the track a little at every step.
+    /// False: the optimal update (as OpenShoe and PyShoe).
+    #[serde(default)]
+    pub zupt_leaves_yaw: bool,
+    /// Zero-velocity updates leave the gyro bias of the body axis closest to world vertical alone too
+    /// (with `zupt_leaves_yaw` the velocity residual that yaw no longer takes would otherwise go to that
+    /// bias, which then turns the heading over the next swing).
+    #[serde(default)]
+    pub zupt_leaves_yaw_bias: bool,
+    /// Two-sample coning correction of the attitude step (Savage 1998, for a rate linear over two steps):
+    /// phi = w_k dt + (w_{k-1} dt x w_k dt) / 12, each sample taken as its interval's mean rate (as the
+    /// filter's end-sample step does). False: phi = w_k dt. Measured on the PyShoe trials (issue 19):
+    /// median heading drift 6.77 against 6.88 deg/min, in-sample median ratio 1.08 against 1.07, x-io
+    /// loops 49 / 143 mm against 48 / 136: a foot's coning is no cause of its heading drift. (With the
+    /// trapezoid (w_{k-1} + w_k) / 2 instead of w_k, i.e. point samples: x-io loops 29 / 55 mm but the
+    /// PyShoe median 1.16; not kept.)
+    #[serde(default)]
+    pub coning: bool,
+    /// The smoother's backward pass carries no heading (`rts_smoother::smooth`'s `leave_yaw`).
+    #[serde(default)]
+    pub smooth_leaves_yaw: bool,
 }
 
 impl Default for EskfOptions {
@@ -124,6 +150,10 @@ impl Default for EskfOptions {
             smooth: false,
             align_samples: 0,
             gyro_bias_from_rest: false,
+            zupt_leaves_yaw: false,
+            zupt_leaves_yaw_bias: false,
+            coning: false,
+            smooth_leaves_yaw: false,
         }
     }
 }
@@ -150,6 +180,10 @@ pub struct ZuptEskf {
     pub(crate) last_dt: f64,
     /// When recording for the smoother: the updates applied since the last prediction.
     pub(crate) record: Option<Vec<UpdateRecord>>,
+    /// The last update's correction of the heading (world-frame dtheta_z), rad.
+    last_yaw_rad: f64,
+    /// The previous step's bias-corrected rate, rad/s (for `coning`).
+    prev_w: Option<Vector3<f64>>,
 }
 
 /// Columns of `m` in place: m <- Phi m.
@@ -241,13 +275,22 @@ impl ZuptEskf {
             last_fs: [[0.0; 3]; 3],
             last_dt: 0.0,
             record: None,
+            last_yaw_rad: 0.0,
+            prev_w: None,
         }
     }
 
     /// Prediction over `dt_s` with the raw (calibrated) specific force and rate.
     pub fn predict(&mut self, acc_mps2: &Vector3<f64>, gyr_rad_s: &Vector3<f64>, dt_s: f64) {
         let f = acc_mps2 - self.bias_a;
-        let w = gyr_rad_s - self.bias_g;
+        let mut w = gyr_rad_s - self.bias_g;
+        if self.opts.coning {
+            let now = w;
+            if let Some(w0) = self.prev_w {
+                w = now + w0.cross(&now) * (dt_s / 12.0);
+            }
+            self.prev_w = Some(now);
+        }
         let r = *self.nav.q.to_rotation_matrix().matrix();
         self.f_world = strapdown::propagate(&mut self.nav, &f, &w, dt_s, self.opts.g_mps2);
         let fs = skew(&self.f_world);
@@ -268,6 +311,21 @@ impl ZuptEskf {
         y: SVector<f64, M>,
         var: SVector<f64, M>,
     ) -> bool {
+        self.update_rows_frozen(h, y, var, 0)
+    }
+
+    /// `update_rows` with the gain's rows in the bit mask `frozen` zeroed (those states are not corrected),
+    /// P by the Joseph form of that gain: (I - K'H) P (I - K'H)^T + K' R K'^T equals the optimal P - K H P
+    /// everywhere but between two frozen states, which keep their covariance (K' S = P H^T on every other
+    /// row).
+    fn update_rows_frozen<const M: usize>(
+        &mut self,
+        h: [HRow; M],
+        y: SVector<f64, M>,
+        var: SVector<f64, M>,
+        frozen: u16,
+    ) -> bool {
+        let is_frozen = |i: usize| frozen >> i & 1 == 1;
         let p = self.p.as_mut_slice();
         // P H^T (P symmetric: column i of P is its row i); S = H P H^T + R.
         let mut pht = [[0.0; M]; 15];
@@ -294,6 +352,9 @@ impl ZuptEskf {
         let mut k = [[0.0; M]; 15];
         let mut dx = SVector::<f64, 15>::zeros();
         for i in 0..15 {
+            if is_frozen(i) {
+                continue;
+            }
             for a in 0..M {
                 let mut v = 0.0;
                 for b in 0..M {
@@ -306,9 +367,14 @@ impl ZuptEskf {
         // P <- P - K H P = P - K (P H^T)^T, symmetric.
         for j in 0..15 {
             for i in j..15 {
+                if is_frozen(i) && is_frozen(j) {
+                    continue;
+                }
+                // With a frozen row i the Joseph form's (i, j) entry is P - K_j . (P H^T)_i.
+                let (ki, pj) = if is_frozen(i) { (j, i) } else { (i, j) };
                 let mut v = 0.0;
                 for a in 0..M {
-                    v += k[i][a] * pht[j][a];
+                    v += k[ki][a] * pht[pj][a];
                 }
                 let new = 0.5 * ((p[j * 15 + i] - v) + (p[i * 15 + j] - v));
                 p[j * 15 + i] = new;
@@ -332,6 +398,7 @@ impl ZuptEskf {
             rec.push(u);
         }
         self.inject(&dx);
+        self.last_yaw_rad = dx[TH + 2];
         true
     }
 
@@ -360,19 +427,35 @@ impl ZuptEskf {
         let n = self.opts.noise;
         let vv = n.zero_velocity_mps * n.zero_velocity_mps;
         let v = self.nav.v_mps;
+        let mut frozen = if self.opts.zupt_leaves_yaw {
+            1u16 << (TH + 2)
+        } else {
+            0
+        };
+        if self.opts.zupt_leaves_yaw_bias {
+            // The gyro-bias axis closest to world vertical: its bias turns the heading.
+            let r = self.nav.q.to_rotation_matrix();
+            let up = r.matrix().row(2);
+            let axis = (0..3)
+                .max_by(|&a, &b| up[a].abs().total_cmp(&up[b].abs()))
+                .unwrap_or(2);
+            frozen |= 1u16 << (BG + axis);
+        }
         if self.opts.zero_rate {
             let rr = n.zero_rate_rad_s * n.zero_rate_rad_s;
             let w = gyr_rad_s - self.bias_g;
-            self.update_selected(
-                [V, V + 1, V + 2, BG, BG + 1, BG + 2],
+            self.update_rows_frozen(
+                [V, V + 1, V + 2, BG, BG + 1, BG + 2].map(HRow::unit),
                 SVector::<f64, 6>::from_column_slice(&[-v.x, -v.y, -v.z, w.x, w.y, w.z]),
                 SVector::<f64, 6>::from_column_slice(&[vv, vv, vv, rr, rr, rr]),
+                frozen,
             )
         } else {
-            self.update_selected(
-                [V, V + 1, V + 2],
+            self.update_rows_frozen(
+                [V, V + 1, V + 2].map(HRow::unit),
                 SVector::<f64, 3>::new(-v.x, -v.y, -v.z),
                 SVector::<f64, 3>::new(vv, vv, vv),
+                frozen,
             )
         }
     }
@@ -456,6 +539,9 @@ pub struct EskfTrack {
     pub position_sigma_m: f64,
     /// Whether position and velocity are RTS-smoothed (forward-backward) or the forward filter's alone.
     pub smoothed: bool,
+    /// Sum of the heading (world-frame yaw) corrections the zero-velocity updates applied, rad (0 with
+    /// `zupt_leaves_yaw`): how far the stances alone turned the forward track.
+    pub zupt_yaw_rad: f64,
 }
 
 /// Runs the filter over a whole recording. `stance[k]` says sample k is still. The initial attitude is
@@ -542,7 +628,9 @@ pub fn run(
         f.predict(&acc_mps2[k], &gyr_rad_s[k], dt);
         let still = stance.get(k).copied().unwrap_or(false);
         if still {
-            f.update_still(&gyr_rad_s[k]);
+            if f.update_still(&gyr_rad_s[k]) {
+                out.zupt_yaw_rad += f.last_yaw_rad;
+            }
             f.update_yaw_rate(&gyr_rad_s[k]);
         }
         if let Some(fl) = floor.as_mut() {
@@ -596,6 +684,7 @@ pub fn run(
         out.smoothed = rts_smoother::smooth(
             &history,
             opts.level_floor.is_none(),
+            opts.smooth_leaves_yaw,
             &mut out.position_m,
             &mut out.velocity_mps,
         );
@@ -666,6 +755,107 @@ mod tests {
         let mut got = m;
         phi_left(&mut got, &r, &fs, dt);
         assert!((got - phi * m).norm() < 1e-12);
+    }
+
+    /// `zupt_leaves_yaw`: a zero-velocity update after a swing whose heading error shows in its velocity
+    /// corrects velocity but not yaw, and its P is the Joseph form of the gain with the yaw row zeroed,
+    /// computed densely here; the optimal update does turn yaw.
+    #[test]
+    fn zupt_leaving_yaw_is_the_joseph_form_of_a_yawless_gain() {
+        let q0 = UnitQuaternion::identity();
+        let run_swing = |leave: bool| {
+            let opts = EskfOptions {
+                zupt_leaves_yaw: leave,
+                ..EskfOptions::default()
+            };
+            let mut f = ZuptEskf::new(q0, Vector3::zeros(), opts);
+            // Let yaw become uncertain, then a forward push: the yaw-velocity cross-covariance grows.
+            f.p[(TH + 2, TH + 2)] = 0.05f64.powi(2);
+            for k in 0..200 {
+                let a = if k < 100 { 2.0 } else { -1.9 };
+                f.predict(
+                    &Vector3::new(a, 0.0, G_MPS2),
+                    &Vector3::new(0.0, 0.0, 0.01),
+                    0.005,
+                );
+            }
+            f.nav.v_mps.y += 0.02;
+            f
+        };
+        let before = run_swing(true);
+        assert!(before.p[(V + 1, TH + 2)].abs() > 1e-6, "{}", before.p);
+        let mut f = before.clone();
+        let yaw0 = f.nav.q.euler_angles().2;
+        assert!(f.update_still(&Vector3::zeros()));
+        // No rotation about world z (the tilt correction Exp([dx, dy, 0]) moves Euler yaw by second order only).
+        assert_eq!(f.last_yaw_rad, 0.0);
+        let still_yaw = (f.nav.q.euler_angles().2 - yaw0).abs();
+        assert!(f.nav.v_mps.norm() < 0.2 * before.nav.v_mps.norm());
+        // Dense Joseph form: K' = P H^T S^-1 with row TH+2 zeroed.
+        let p = before.p;
+        let mut h = nalgebra::SMatrix::<f64, 3, 15>::zeros();
+        for i in 0..3 {
+            h[(i, V + i)] = 1.0;
+        }
+        let r = nalgebra::Matrix3::identity() * before.opts.noise.zero_velocity_mps.powi(2);
+        let s = h * p * h.transpose() + r;
+        let mut k = p * h.transpose() * s.try_inverse().unwrap();
+        for a in 0..3 {
+            k[(TH + 2, a)] = 0.0;
+        }
+        let ikh = Cov15::identity() - k * h;
+        let joseph = ikh * p * ikh.transpose() + k * r * k.transpose();
+        let scale = p.norm();
+        assert!((f.p - joseph).norm() < 1e-9 * scale, "{}", f.p - joseph);
+        assert_eq!(f.p[(TH + 2, TH + 2)], p[(TH + 2, TH + 2)]);
+        // The optimal update turns the heading.
+        let mut g = run_swing(false);
+        g.update_still(&Vector3::zeros());
+        let turned = (g.nav.q.euler_angles().2 - yaw0).abs();
+        println!("yaw moved by the update: optimal {turned:e} rad, yaw left {still_yaw:e} rad");
+        assert!(g.last_yaw_rad.abs() > 1e-4, "{}", g.last_yaw_rad);
+        // Measured: 3.3e-6 against 3.2e-4 rad.
+        assert!(still_yaw < 0.05 * turned, "{still_yaw} vs {turned}");
+    }
+
+    /// Classical coning, a body rate of fixed magnitude whose axis turns in the body x-y plane at 10 Hz,
+    /// sampled as each interval's mean rate at 200 Hz: the end-sample step drifts about the cone's axis
+    /// (the non-commutativity it ignores); the two-sample coning term (`coning`) removes most of it.
+    #[test]
+    fn coning_term_removes_the_coning_drift() {
+        let (a, w, dt) = (5.0, std::f64::consts::TAU * 10.0, 0.005);
+        let rate = |t: f64| Vector3::new(a * (w * t).cos(), a * (w * t).sin(), 0.0);
+        let (n, sub) = (400, 400);
+        let h = dt / sub as f64;
+        let mut truth = UnitQuaternion::identity();
+        let mut samples = Vec::with_capacity(n);
+        for k in 0..n {
+            let mut inc = Vector3::zeros();
+            for j in 0..sub {
+                let t = k as f64 * dt + (j as f64 + 0.5) * h;
+                truth *= UnitQuaternion::from_scaled_axis(rate(t) * h);
+                inc += rate(t) * h;
+            }
+            samples.push(inc / dt);
+        }
+        let err = |coning: bool| {
+            let opts = EskfOptions {
+                coning,
+                ..EskfOptions::default()
+            };
+            let mut f = ZuptEskf::new(UnitQuaternion::identity(), Vector3::zeros(), opts);
+            for s in &samples {
+                f.predict(&Vector3::new(0.0, 0.0, G_MPS2), s, dt);
+            }
+            f.nav.q.angle_to(&truth).to_degrees()
+        };
+        let (plain, coned) = (err(false), err(true));
+        println!(
+            "attitude error after 2 s of coning: end sample {plain} deg, coning term {coned} deg"
+        );
+        // Measured: 0.372 deg against 0.008 deg.
+        assert!(plain > 0.3, "{plain}");
+        assert!(coned < 0.05 * plain, "{coned} vs {plain}");
     }
 
     /// A still IMU with a gyro bias: the zero-rate updates find the bias, and position stays at zero.
