@@ -15,6 +15,7 @@ import { fileURLToPath } from 'node:url';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const WALK = path.join(here, '..', 'tests', 'fixtures', 'xio-gait', 'short_walk.csv');
 const TRIAL = path.join(here, '..', 'tests', 'fixtures', 'pyshoe-vicon', '2017-11-22-11-48-35.csv');
+const IMUCAL = path.join(here, '..', 'tests', 'fixtures', 'imucal', 'annotated_session.csv');
 const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 const SIM_BOARD = "simulated board (thesis's sensor errors, 6.3)";
 
@@ -304,6 +305,54 @@ export async function runStateChecks(h) {
     assert(/imu-lab \d+\.\d+\.\d+/.test(about) && /x-io NGIMU file/.test(await page.locator('#about-recording-board').innerText()), about.slice(0, 200));
     await page.click('#about summary');
     return `5 tabs, arrow keys move; motion kept at ${motion} while recording; About: ${about.split('\n')[0]}`;
+  });
+
+  await check('State 7: an imucal annotated session (raw counts) says "raw counts (unit unknown)" on Live, Position and Calibrate, and its calibration says what its T and bias are in', async () => {
+    const xioAcc = await page.locator('#live-acc').getAttribute('aria-label');
+    assert(/^Accelerometer \(m\/s\^2\)/.test(xioAcc || ''), `x-io walk: ${xioAcc}`);
+    await importFile(IMUCAL);
+    const label = async (id, re) => waitFor(async () => {
+      const a = (await page.locator(id).getAttribute('aria-label')) || '';
+      return re.test(a) ? a : '';
+    }, 5000, `${id} labelled`);
+    const acc = await label('#live-acc', /^Accelerometer \(raw counts \(unit unknown\)\)/);
+    const gyr = await label('#live-gyr', /^Gyrometer \(raw counts \(unit unknown\)\)/);
+    assert(!/m\/s\^2/.test(acc) && !/rad\/s/.test(gyr), `${acc} | ${gyr}`);
+    // Position: the track would read counts as m/s^2 and rad/s: said before and on its axes.
+    await page.click('#tab-position');
+    const warn = await page.locator('#position-units').innerText({ timeout: 3000 });
+    assert(/accelerometer is in raw counts \(unit unknown\)/.test(warn) && /not m\/s\^2 and rad\/s/.test(warn), warn);
+    await page.click('#position-compute');
+    await page.waitForTimeout(300);
+    await waitFor(async () => !(await page.locator('#position-progress').count()), 90000, 'the track');
+    const xyz = (await page.locator('#position-xyz').getAttribute('aria-label')) || '';
+    assert(/not m: raw counts read as m\/s\^2/.test(xyz), `position plot: ${xyz.slice(0, 120)}`);
+    const wide = page.viewportSize();
+    await page.setViewportSize({ width: 390, height: 844 });
+    await page.waitForTimeout(300);
+    const fit = await page.evaluate(() => {
+      const r = document.querySelector('#position-units').getBoundingClientRect();
+      return { right: r.right, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
+    });
+    await page.setViewportSize(wide);
+    assert(fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, `at 390 px: ${JSON.stringify(fit)}`);
+    // Calibrate: the pose ticks, the result's T and bias, the before/after plot.
+    await page.click('#tab-calibrate');
+    await page.click('#step-acc');
+    const tick = await waitFor(async () => {
+      const t = await page.locator('#acc-poses li').allInnerTexts();
+      return t.length >= 6 ? t[0] : '';
+    }, 10000, 'six poses ticked');
+    assert(/\) raw counts \(unit unknown\)$/.test(tick), tick);
+    await page.click('#solve-improved');
+    const imp = page.locator('#step-body-acc .result[data-method="improved"]');
+    await page.waitForSelector('#step-body-acc .result[data-method="improved"] .solved, #step-body-acc .result[data-method="improved"] .error', { timeout: 60000 });
+    const text = await imp.textContent();
+    assert(/bias \(raw counts \(unit unknown\)\)/.test(text) && /T \(measured = T true \+ bias\), raw counts \(unit unknown\) per m\/s\^2/.test(text), text.slice(0, 400));
+    assert(/T is in counts per m\/s\^2 and the bias in counts; the corrected values are in m\/s\^2/.test(text), text.slice(0, 600));
+    const plot = await label('#acc-before-after', /m\/s\^2 calibrated; raw in raw counts \(unit unknown\)/);
+    await page.click('#step-mag');
+    return `Live: "${acc.slice(0, 60)}"; Position: "${warn.slice(0, 80)}..."; pose "${tick}"; plot "${plot.slice(0, 90)}"`;
   });
 
   await check('State 4: a Thesis run left on another tab finishes, and its figures stay across tab changes', async () => {

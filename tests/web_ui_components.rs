@@ -497,6 +497,7 @@ async fn calibrate_state_survives_leaving_the_screen_and_failed_results_say_why(
             failure: failure.map(str::to_string),
             recording: Arc::new(Recording::default()),
             recording_id: 0,
+            board: String::new(),
             seconds: 0.3,
         }))
     };

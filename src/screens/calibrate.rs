@@ -72,16 +72,27 @@ fn arrays(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
 }
 
-/// The parameter table of a sensor calibration: T (or K, S_g), bias, and its quality numbers.
-fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
+/// The parameter table of a sensor calibration solved on data from `board`: T (or K, S_g), bias (in the
+/// unit the data was in, `data_units`), and its quality numbers.
+fn params_view(cal: &SensorCalibration, o: &Outcome, board: &str) -> impl IntoView {
     let t = cal.model.t;
     let b = cal.model.bias;
+    let raw = crate::data_units::raw_unit(board, cal.kind);
     // The thesis's gyro EKF adds its bias_g to the magnetometer vector (Eq. 5.23): it is in uT, not rad/s.
     let unit = if cal.kind == SensorKind::Gyrometer && cal.meta.method.starts_with("thesis: EKF") {
         "uT, added to the magnetometer vector (Eq. 5.23), not a gyro bias"
     } else {
-        cal.kind.unit()
+        raw
     };
+    let t_caption = if raw == cal.kind.unit() {
+        "T (measured = T true + bias)".to_string()
+    } else {
+        format!(
+            "T (measured = T true + bias), {raw} per {}",
+            cal.kind.unit()
+        )
+    };
+    let units_note = crate::data_units::calibration_units_note(board, cal.kind);
     let quality: Vec<(String, f64)> = cal
         .meta
         .quality
@@ -91,7 +102,7 @@ fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
     view! {
         <div class="params">
             <table class="matrix">
-                <caption>"T (measured = T true + bias)"</caption>
+                <caption>{t_caption}</caption>
                 {(0..3).map(|r| view! { <tr>{(0..3).map(|c| view! { <td>{format!("{:.4}", t[(r, c)])}</td> }).collect_view()}</tr> }).collect_view()}
             </table>
             <table class="matrix">
@@ -105,6 +116,7 @@ fn params_view(cal: &SensorCalibration, o: &Outcome) -> impl IntoView {
                 {quality.into_iter().map(|(k, v)| view! { <tr><td>{k}</td><td>{format!("{v:.4}")}</td></tr> }).collect_view()}
             </table>
             <p class="method-note">{cal.meta.method.clone()}</p>
+            {units_note.map(|n| view! { <p class="method-note units-note">{n}</p> })}
             {o.chain.clone().map(|c| view! { <p class="method-note chain-note">{c}</p> })}
             {o.set.as_ref().and_then(heading_gauge_note).map(|t| view! { <p class="method-note heading-gauge">{t}</p> })}
         </div>
@@ -131,6 +143,34 @@ fn start_step_recording(state: AppState, cs: CalibrateState) {
         cs.step_recording.update(|r| r[kind_index(kind)] = Some(id));
     }
     cs.notice.set(None);
+}
+
+/// A result solved on data that is not in SI (an imucal session's raw counts, `data_units`) says in its notes
+/// (and so in the saved file) what its T and bias are in.
+fn note_units(outcome: &mut Outcome, board: &str) {
+    let note = |c: &mut SensorCalibration| {
+        if let Some(n) = crate::data_units::calibration_units_note(board, c.kind) {
+            if !c.meta.notes.contains(&n) {
+                if !c.meta.notes.is_empty() {
+                    c.meta.notes.push_str("; ");
+                }
+                c.meta.notes.push_str(&n);
+            }
+        }
+    };
+    note(&mut outcome.calibration);
+    if let Some(set) = outcome.set.as_mut() {
+        for c in [
+            &mut set.magnetometer,
+            &mut set.gyrometer,
+            &mut set.accelerometer,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            note(c);
+        }
+    }
 }
 
 /// Solves the current step with each of `methods`, each as its own job in its method's worker, so each
@@ -161,6 +201,8 @@ fn solve(state: AppState, cs: CalibrateState, methods: &[Method], whole: bool) {
     let data = RecordingData::from(&rec);
     let rec = Arc::new(rec);
     let draft = state.draft.get_untracked();
+    // Where the recording came from: its units (`data_units`) and the board the calibration belongs to.
+    let board = state.recording_board.get_untracked();
     for &method in methods {
         let mi = method_index(method);
         let slot = cs.slots[ki][mi];
@@ -189,6 +231,7 @@ fn solve(state: AppState, cs: CalibrateState, methods: &[Method], whole: bool) {
         progress.set((0.0, "starting".into()));
         slot.set(Slot::Running);
         let rec = rec.clone();
+        let board = board.clone();
         let t0 = js_sys::Date::now();
         leptos::task::spawn_local(async move {
             let r = client
@@ -201,7 +244,8 @@ fn solve(state: AppState, cs: CalibrateState, methods: &[Method], whole: bool) {
             let seconds = (js_sys::Date::now() - t0) / 1000.0;
             let label = format!("{} {}", method.as_str(), kind.name());
             let (new, summary) = match r {
-                Ok(outcome) => {
+                Ok(mut outcome) => {
+                    note_units(&mut outcome, &board);
                     let failure = failure_of(kind, method, &outcome, noise);
                     let summary = match &failure {
                         Some(f) => format!("failed after {seconds:.1} s: {f}"),
@@ -212,6 +256,7 @@ fn solve(state: AppState, cs: CalibrateState, methods: &[Method], whole: bool) {
                         failure,
                         recording: rec,
                         recording_id: id,
+                        board,
                         seconds,
                     });
                     // A result that did not visibly fail goes straight into the calibration to save when it is
@@ -294,6 +339,7 @@ fn spread_whole_set(
             failure,
             recording: solved.recording.clone(),
             recording_id: solved.recording_id,
+            board: solved.board.clone(),
             seconds: solved.seconds,
         });
         let _ = cs
@@ -378,6 +424,7 @@ fn equivalence_note(
     kind: SensorKind,
     m: Method,
     cal: &SensorCalibration,
+    board: &str,
 ) -> Option<String> {
     use imu_core::calibration::result_check::{gauge_difference, SAME_UP_TO_ROTATION_PCT};
     if m != Method::Thesis || kind == SensorKind::Gyrometer {
@@ -389,7 +436,7 @@ fn equivalence_note(
             _ => None,
         })?;
     let (pct, bias) = gauge_difference(&cal.model, &improved)?;
-    let unit = kind.unit();
+    let unit = crate::data_units::raw_unit(board, kind);
     Some(if pct < SAME_UP_TO_ROTATION_PCT {
         format!("same as improved up to a rotation (the gauge the norms leave free): K^T K differs by {pct:.2} %, the bias by {bias:.3} {unit}")
     } else {
@@ -426,14 +473,14 @@ fn result_box(state: AppState, cs: CalibrateState, kind: SensorKind, m: Method) 
                         (_, true) => view! {
                             <div class="solved stale">
                                 <p class="warning stale-note">"Stale: solved on an earlier recording of this step. Solve again."</p>
-                                <details><summary>"Inspect the old numbers"</summary>{params_view(&cal, &o.outcome)}</details>
+                                <details><summary>"Inspect the old numbers"</summary>{params_view(&cal, &o.outcome, &o.board)}</details>
                             </div>
                         }.into_any(),
                         (Some(why), false) => view! {
                             <div class="solved failed">
                                 <p class="failed-reason" role="status"><strong>"Failed: "</strong>{why.clone()}</p>
                                 <details><summary>"Inspect the numbers"</summary>
-                                    {params_view(&cal, &o.outcome)}
+                                    {params_view(&cal, &o.outcome, &o.board)}
                                     <button class="small use-anyway" on:click=move |_| use_result(state, cs, kind, m)>"Use it anyway"</button>
                                 </details>
                             </div>
@@ -441,8 +488,8 @@ fn result_box(state: AppState, cs: CalibrateState, kind: SensorKind, m: Method) 
                         (None, false) => view! {
                             <div class="solved">
                                 <p class="hint">{head}</p>
-                                {equivalence_note(cs, kind, m, &cal).map(|t| view! { <p class="equivalence-note">{t}</p> })}
-                                {params_view(&cal, &o.outcome)}
+                                {equivalence_note(cs, kind, m, &cal, &o.board).map(|t| view! { <p class="equivalence-note">{t}</p> })}
+                                {params_view(&cal, &o.outcome, &o.board)}
                                 <button class="use-result" disabled=used on:click=move |_| use_result(state, cs, kind, m)>
                                     {if used { "In use" } else { "Use this result" }}
                                 </button>
@@ -715,9 +762,19 @@ pub fn CalibrateScreen() -> impl IntoView {
                     decimate(&rec.t_s, &after, 600)
                 })
                 .unwrap_or_default();
+            // Before in the data's unit, after in m/s^2 (a calibration maps its data's unit to SI, `data_units`).
+            let board = match &shown {
+                Some(o) => o.board.clone(),
+                None => state.recording_board.get_untracked(),
+            };
+            let unit = crate::data_units::plot_unit(
+                &board,
+                SensorKind::Accelerometer,
+                shown.as_ref().map(|_| board.as_str()),
+            );
             let spec = SeriesSpec {
                 title: "Norm of the accelerometer, before (pale) and after: 1 g when still",
-                unit: "m/s^2",
+                unit,
                 channels: ["|a|"],
                 x_range: None,
             };
@@ -939,8 +996,9 @@ pub fn CalibrateScreen() -> impl IntoView {
                                 view! {
                                     <p id="acc-pose-count">{advice}</p>
                                     <ul>{p.ticks.into_iter().map(|t| view! {
-                                        <li class:distinct=t.distinct>{format!("{} {:.1} s still, a = ({:.2}, {:.2}, {:.2}) m/s^2",
-                                            if t.distinct { "[x]" } else { "[=]" }, t.duration_s, t.mean_acc.x, t.mean_acc.y, t.mean_acc.z)}</li>
+                                        <li class:distinct=t.distinct>{format!("{} {:.1} s still, a = ({:.2}, {:.2}, {:.2}) {}",
+                                            if t.distinct { "[x]" } else { "[=]" }, t.duration_s, t.mean_acc.x, t.mean_acc.y, t.mean_acc.z,
+                                            state.recording_board.with(|b| crate::data_units::raw_unit(b, SensorKind::Accelerometer)))}</li>
                                     }).collect_view()}</ul>
                                 }
                             }}

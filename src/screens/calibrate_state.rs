@@ -23,6 +23,8 @@ pub struct Solved {
     /// The recording it was solved on (for its before/after plots) and that recording's id.
     pub recording: Arc<Recording>,
     pub recording_id: u64,
+    /// The board that recording came from (`AppState::recording_board`): its units (`data_units`).
+    pub board: String,
     /// Wall time from Solve to the result, s.
     pub seconds: f64,
 }
@@ -176,6 +178,7 @@ mod tests {
             failure: None,
             recording: Arc::new(Recording::default()),
             recording_id,
+            board: String::new(),
             seconds: 0.1,
         }
     }
