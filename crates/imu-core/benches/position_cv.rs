@@ -47,6 +47,12 @@ struct Candidate {
     gyro_bias_from_rest: bool,
     /// Heading hold in stance (`TrackOptions::yaw_rate_hold_rad_s`), rad/s; `None`: off.
     yaw_rate_hold_rad_s: Option<f64>,
+    /// Zero-velocity updates leave heading alone (`TrackOptions::zupt_leaves_yaw`), and the vertical gyro
+    /// bias too (`zupt_leaves_yaw_bias`).
+    zupt_leaves_yaw: bool,
+    zupt_leaves_yaw_bias: bool,
+    /// Two-sample coning term of the attitude step (`TrackOptions::coning`).
+    coning: bool,
 }
 
 impl Candidate {
@@ -65,6 +71,9 @@ impl Candidate {
             align_samples: self.align_samples,
             gyro_bias_from_rest: self.gyro_bias_from_rest,
             yaw_rate_hold_rad_s: self.yaw_rate_hold_rad_s,
+            zupt_leaves_yaw: self.zupt_leaves_yaw,
+            zupt_leaves_yaw_bias: self.zupt_leaves_yaw_bias,
+            coning: self.coning,
             noise: imu_core::navigation::zupt_eskf::EskfNoise {
                 zero_velocity_mps: self.zero_velocity_mps,
                 acc_mps2_per_sqrt_hz: self.acc_noise,
@@ -75,7 +84,7 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}",
+            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}, ZUPT yaw {}, coning {}",
             self.quantile,
             self.margin_decades,
             self.window_s,
@@ -87,7 +96,13 @@ impl Candidate {
             self.align_samples,
             if self.gyro_bias_from_rest { "rest" } else { "0" },
             self.yaw_rate_hold_rad_s
-                .map_or("off".to_string(), |s| format!("{s:.2} rad/s"))
+                .map_or("off".to_string(), |s| format!("{s:.2} rad/s")),
+            match (self.zupt_leaves_yaw, self.zupt_leaves_yaw_bias) {
+                (false, false) => "corrected",
+                (true, false) => "left",
+                (_, true) => "left with its bias",
+            },
+            if self.coning { "on" } else { "off" }
         )
     }
 }
@@ -120,6 +135,29 @@ fn median(v: &mut [f64]) -> f64 {
     } else {
         0.5 * (v[n / 2 - 1] + v[n / 2])
     }
+}
+
+/// Zero-velocity updates that leave heading alone (`zupt_leaves_yaw`, with or without the vertical gyro
+/// bias) in the grid: `CV_ZUPT_YAW=1` adds them (three times the candidates); by default only the optimal
+/// update. Measured (144 candidates, issue 19): out of sample median 1.07, worst 2.13, least squares
+/// 0.0274 m, |drift| 6.5 deg/min (all as without), after the wait worst 2.90 (without: 2.60); only the
+/// held-out 2018-02-22 chose "left" (1.53 there), the choice on all 16 is the optimal update.
+/// `CV_CONING=1` adds the two-sample coning term (`coning`; twice the candidates).
+fn heading_grid() -> Vec<(bool, bool, bool)> {
+    let on = |name: &str| std::env::var(name).is_ok_and(|v| v == "1");
+    let yaw = if on("CV_ZUPT_YAW") {
+        vec![(false, false), (true, false), (true, true)]
+    } else {
+        vec![(false, false)]
+    };
+    let coning = if on("CV_CONING") {
+        vec![false, true]
+    } else {
+        vec![false]
+    };
+    yaw.iter()
+        .flat_map(|&(a, b)| coning.iter().map(move |&c| (a, b, c)))
+        .collect()
 }
 
 /// The wait before and after each walk in its second run, s: long enough that the still windows
@@ -157,19 +195,24 @@ fn main() {
                         // choice on all 16 (0.5 rad/s) takes x-io's loops to 51 / 167 mm (48 / 136):
                         // not kept, off.
                         let yaw_rate_hold_rad_s = None;
-                        grid.push(Candidate {
-                            quantile,
-                            margin_decades,
-                            window_s,
-                            motion_decades,
-                            min_still_s,
-                            min_gap_s,
-                            zero_velocity_mps,
-                            acc_noise,
-                            align_samples,
-                            gyro_bias_from_rest,
-                            yaw_rate_hold_rad_s,
-                        });
+                        for (zupt_leaves_yaw, zupt_leaves_yaw_bias, coning) in heading_grid() {
+                            grid.push(Candidate {
+                                quantile,
+                                margin_decades,
+                                window_s,
+                                motion_decades,
+                                min_still_s,
+                                min_gap_s,
+                                zero_velocity_mps,
+                                acc_noise,
+                                align_samples,
+                                gyro_bias_from_rest,
+                                yaw_rate_hold_rad_s,
+                                zupt_leaves_yaw,
+                                zupt_leaves_yaw_bias,
+                                coning,
+                            });
+                        }
                     }
                 }
             }
@@ -423,6 +466,9 @@ fn main() {
         align_samples: d.align_samples,
         gyro_bias_from_rest: d.gyro_bias_from_rest,
         yaw_rate_hold_rad_s: d.yaw_rate_hold_rad_s,
+        zupt_leaves_yaw: d.zupt_leaves_yaw,
+        zupt_leaves_yaw_bias: d.zupt_leaves_yaw_bias,
+        coning: d.coning,
     };
     println!(
         "choice on all 16: {}; the code's defaults: {} ({})",

@@ -7,9 +7,7 @@
 //! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
-//! gyro bias too), `SMOOTH=0` forward filter only, `SLY=1`
-//! the smoother's backward pass carries no heading (`smooth_leaves_yaw`),
-//! `CONING=1` the two-sample attitude step with its coning term,
+//! gyro bias too), `SMOOTH=0` forward filter only, `CONING=1` the two-sample coning term (`coning`),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
@@ -54,9 +52,6 @@ fn options() -> TrackOptions {
     }
     if let Some(b) = env_f("CONING") {
         o.coning = b > 0.0;
-    }
-    if let Some(b) = env_f("SLY") {
-        o.smooth_leaves_yaw = b > 0.0;
     }
     if let Some(b) = env_f("SMOOTH") {
         o.smooth = b > 0.0;

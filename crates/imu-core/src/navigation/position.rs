@@ -106,9 +106,6 @@ pub struct TrackOptions {
     /// Two-sample attitude step with the coning term (`EskfOptions::coning`); false: the end sample.
     #[serde(default)]
     pub coning: bool,
-    /// The smoother's backward pass carries no heading (`EskfOptions::smooth_leaves_yaw`).
-    #[serde(default)]
-    pub smooth_leaves_yaw: bool,
     /// Heading from the magnetometer where the field is clean: `None` = when a magnetometer calibration
     /// is given, `Some(true)` = whenever the recording has a magnetometer, `Some(false)` = never.
     pub magnetometer: Option<bool>,
@@ -161,7 +158,6 @@ impl Default for TrackOptions {
             zupt_leaves_yaw: false,
             zupt_leaves_yaw_bias: false,
             coning: false,
-            smooth_leaves_yaw: false,
             magnetometer: None,
             level_floor: Some(LevelFloorOptions::default()),
             quadrature: Rule::Trapezoid,
@@ -209,7 +205,6 @@ impl TrackOptions {
             zupt_leaves_yaw: self.zupt_leaves_yaw,
             zupt_leaves_yaw_bias: self.zupt_leaves_yaw_bias,
             coning: self.coning,
-            smooth_leaves_yaw: self.smooth_leaves_yaw,
             level_floor: self.level_floor,
             smooth: self.smooth,
             ..EskfOptions::default()

@@ -17,20 +17,16 @@
 //! Phi_k and, per update, K, S^-1 y and the rows of H (`error_state::History`). Position and velocity are smoothed; the
 //! orientation output stays the forward filter's.
 
-use crate::navigation::error_state::{phi_t, History, MAX_M, TH};
+use crate::navigation::error_state::{phi_t, History, MAX_M};
 use nalgebra::Vector3;
 
 /// Backward pass: corrects the forward `position_m` (m) and `velocity_mps` (m/s) in place; the height
 /// (z) only when `smooth_height` (with level-floor resets the forward height is redefined at every
 /// stance, which the smoother cannot see: spreading its corrections backwards would undo the floor).
-/// With `leave_yaw` the backward pass carries no heading: the yaw entry of lambda is zeroed at every step,
-/// so later stances' velocity residuals do not turn the earlier track through the position-yaw
-/// cross-covariance (P_{k|k} lambda_k's yaw column) nor reach the gyro biases through the heading.
 /// Returns false (and changes nothing) when the history does not cover the track.
 pub fn smooth(
     history: &History,
     smooth_height: bool,
-    leave_yaw: bool,
     position_m: &mut [Vector3<f64>],
     velocity_mps: &mut [Vector3<f64>],
 ) -> bool {
@@ -64,9 +60,6 @@ pub fn smooth(
                     lambda[row.idx[j]] -= row.coef[j] * wa;
                 }
             }
-        }
-        if leave_yaw {
-            lambda[TH + 2] = 0.0;
         }
         lambda = phi_t(&lambda, &step.r, &step.fs, step.dt_s);
     }

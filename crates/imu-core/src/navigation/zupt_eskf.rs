@@ -129,9 +129,6 @@ pub struct EskfOptions {
     /// PyShoe median 1.16; not kept.)
     #[serde(default)]
     pub coning: bool,
-    /// The smoother's backward pass carries no heading (`rts_smoother::smooth`'s `leave_yaw`).
-    #[serde(default)]
-    pub smooth_leaves_yaw: bool,
 }
 
 impl Default for EskfOptions {
@@ -153,7 +150,6 @@ impl Default for EskfOptions {
             zupt_leaves_yaw: false,
             zupt_leaves_yaw_bias: false,
             coning: false,
-            smooth_leaves_yaw: false,
         }
     }
 }
@@ -684,7 +680,6 @@ pub fn run(
         out.smoothed = rts_smoother::smooth(
             &history,
             opts.level_floor.is_none(),
-            opts.smooth_leaves_yaw,
             &mut out.position_m,
             &mut out.velocity_mps,
         );
