@@ -40,5 +40,54 @@ export async function runThesisChecks(h) {
     assert(overflow <= 1, `the page is ${overflow} px wider than the 390 px phone`);
     return `12 figures drawn; 6.1 raw ${raw} uT, improved ${imp} uT RMS from the ideal`;
   });
+
+  await check('Thesis 2 (issue 18 item 11): each experiment 6.3.1-6.3.3 shows its entry table (truth, printed, thesis run, improved; units), from the run itself; at 390 px the table scrolls inside its box', async () => {
+    // Still at 390 px from Thesis 1.
+    const ids = ['thesis-table-6-3-1', 'thesis-table-6-3-2', 'thesis-table-6-3-3'];
+    const got = {};
+    for (const id of ids) {
+      const t = page.locator(`#${id}`);
+      await t.waitFor({ timeout: 5000 });
+      const rows = await t.locator('tbody tr').count();
+      const heads = await t.locator('thead th').allInnerTexts();
+      assert(rows === 12, `${id}: ${rows} rows`);
+      assert(/^truth/.test(heads[1]) && /thesis printed/.test(heads[2]) && heads.some((h) => /^improved/.test(h)), `${id}: ${heads.join(' | ')}`);
+      got[id] = { heads, cells: await t.locator('tbody tr').evaluateAll((trs) => trs.map((tr) => [...tr.children].map((c) => c.textContent))) };
+    }
+    // The run's own numbers: truth as simulated, the improved fits near it (the doc's digits are not pasted in).
+    const m = got['thesis-table-6-3-1'].cells;
+    const col = (id, re) => got[id].heads.findIndex((h) => re.test(h));
+    const mi = col('thesis-table-6-3-1', /^improved/);
+    assert(m[0][0] === 'K,x' && m[0][1] === '1.376' && m[11][0] === 'bias_m,z' && m[11][1] === '-50.300', JSON.stringify(m[0]) + JSON.stringify(m[11]));
+    assert(Math.abs(Number(m[0][mi]) - 1.376) < 0.01 && Math.abs(Number(m[11][mi]) + 50.3) < 0.2, `improved K,x ${m[0][mi]}, bias_m,z ${m[11][mi]}`);
+    // Quick look: the thesis EKF ran 30 passes, not the doc's 300; its column is this run's.
+    const g = got['thesis-table-6-3-2'];
+    assert(g.heads.some((h) => /bias_g in deg\/s/.test(h)) && g.heads.some((h) => /thesis EKF[\s\S]*bias_g in uT/.test(h)), g.heads.join(' | '));
+    const a = got['thesis-table-6-3-3'];
+    const six = col('thesis-table-6-3-3', /thesis PSO, 6 poses/);
+    assert(a.cells.every((r) => r[six] === '-'), 'the 6-pose PSO column is not empty');
+    assert(/needs at least 9/.test(await page.locator('.screen.thesis .table-why').first().innerText()), 'no reason for the empty column');
+    const ai = col('thesis-table-6-3-3', /^improved/);
+    assert(Math.abs(Number(a.cells[0][ai]) - 1.76) < 0.01, `improved T,x ${a.cells[0][ai]}`);
+    // 390 px: the page does not scroll sideways, the table's box does.
+    const fit = await page.evaluate(() => {
+      const box = document.querySelector('#thesis-table-6-3-1').parentElement;
+      return { page: document.documentElement.scrollWidth - window.innerWidth, box: box.clientWidth, inner: box.scrollWidth,
+        overflow: getComputedStyle(box).overflowX, right: box.getBoundingClientRect().right, vw: window.innerWidth };
+    });
+    assert(fit.page <= 1 && fit.right <= fit.vw + 0.5, `at 390 px: ${JSON.stringify(fit)}`);
+    assert(fit.overflow === 'auto' && fit.inner > fit.box, `the table box does not scroll: ${JSON.stringify(fit)}`);
+    await page.locator('#thesis-table-6-3-1').scrollIntoViewIfNeeded();
+    await page.screenshot({ path: path.join(h.OUT, 'thesis-table-390.png'), fullPage: false });
+    // Desktop: the whole table is visible without scrolling.
+    await page.setViewportSize({ width: 1280, height: 800 });
+    await page.waitForTimeout(200);
+    const wide = await page.evaluate(() => {
+      const box = document.querySelector('#thesis-table-6-3-1').parentElement;
+      return { box: box.clientWidth, inner: box.scrollWidth };
+    });
+    assert(wide.inner <= wide.box + 1, `at 1280 px the table scrolls: ${JSON.stringify(wide)}`);
+    return `3 tables of 12 rows; 6.3.1 improved K,x ${m[0][mi]} (truth 1.376); 6.3.3 improved T,x ${a.cells[0][ai]}; 390 px: box ${fit.box} px holds ${fit.inner} px`;
+  });
   await page.close();
 }

@@ -8,6 +8,7 @@
 use std::sync::Arc;
 
 use imu_core::simulation::thesis_figures::{Figure, FigureOptions};
+use imu_core::simulation::thesis_tables::EntryTable;
 use leptos::html::Canvas;
 use leptos::prelude::*;
 
@@ -105,6 +106,49 @@ fn draw_figure(canvas: &web_sys::HtmlCanvasElement, f: &Figure) {
         2 => draw_n::<2>(canvas, f),
         3 => draw_n::<3>(canvas, f),
         _ => draw_n::<4>(canvas, f),
+    }
+}
+
+/// One experiment's entry table (`thesis_tables`): every entry of the matrix and the bias, per column, with
+/// the bias unit in each column's heading. Its cells do not wrap: on a narrow screen the table scrolls
+/// sideways inside its box (the page does not).
+fn entry_table_view(t: &EntryTable) -> impl IntoView {
+    let id = format!(
+        "thesis-table-{}",
+        t.section.split(' ').next().unwrap_or("").replace('.', "-")
+    );
+    let digits = t.digits;
+    let rows = t.row_names();
+    let failed: Vec<(String, String)> = t
+        .columns
+        .iter()
+        .filter(|c| c.entries.is_none())
+        .map(|c| (c.heading.clone(), c.why.clone()))
+        .collect();
+    let columns = t.columns.clone();
+    let bias = t.bias.clone();
+    view! {
+        <div class="table-scroll" style="overflow-x: auto; max-width: 100%" tabindex="0" role="region"
+            aria-label=format!("{}: estimated against true entries", t.section)>
+            <table class="entry-table" id=id style="white-space: nowrap">
+                <caption style="white-space: normal; text-align: left">{format!("{}: every entry, the run's own numbers (matrix dimensionless; {bias} in the unit under each heading)", t.section)}</caption>
+                <thead><tr>
+                    <th scope="col">"entry"</th>
+                    {columns.iter().map(|c| view! { <th scope="col">{c.heading.clone()}<br/><small>{format!("{bias} in {}", c.bias_unit)}</small></th> }).collect_view()}
+                </tr></thead>
+                <tbody>
+                    {rows.into_iter().enumerate().map(|(i, name)| view! {
+                        <tr>
+                            <th scope="row">{name}</th>
+                            {columns.iter().map(|c| view! {
+                                <td style="text-align: right; font-family: ui-monospace, monospace; padding: 0 0.4rem">{c.entries.map(|e| format!("{:.*}", digits, e[i])).unwrap_or_else(|| "-".into())}</td>
+                            }).collect_view()}
+                        </tr>
+                    }).collect_view()}
+                </tbody>
+            </table>
+        </div>
+        {failed.into_iter().map(|(h, why)| view! { <p class="hint table-why"><em>{h}</em>": "{why}</p> }).collect_view()}
     }
 }
 
@@ -213,6 +257,15 @@ pub fn ThesisScreen() -> impl IntoView {
                     <div class="plots">
                         {idx.into_iter().map(figure).collect_view()}
                     </div>
+                    {move || result.with(|r| match r {
+                        Some(Ok(r)) => r
+                            .tables
+                            .iter()
+                            .find(|t| t.section == heading)
+                            .map(|t| entry_table_view(t).into_any())
+                            .unwrap_or_else(|| ().into_any()),
+                        _ => ().into_any(),
+                    })}
                 }).collect_view()}
             </div>
         </section>

@@ -15,6 +15,7 @@ pub mod scripts;
 pub mod stop_and_go;
 pub mod thesis_experiments;
 pub mod thesis_figures;
+pub mod thesis_tables;
 pub mod trajectory;
 
 pub use angle_signal::{AngleSignal, Segment};

@@ -79,11 +79,14 @@ pub struct Figure {
     pub traces: Vec<Trace>,
 }
 
-/// Figures 6.1-6.12 and the one-line notes on runs that failed or differ from the thesis.
+/// Figures 6.1-6.12, the one-line notes on runs that failed or differ from the thesis, and the run's
+/// entry-by-entry tables of 6.3.1-6.3.3 (`thesis_tables`).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct ThesisFigures {
     pub figures: Vec<Figure>,
     pub notes: Vec<String>,
+    #[serde(default)]
+    pub tables: Vec<crate::simulation::thesis_tables::EntryTable>,
 }
 
 /// Why the figures could not be made (a simulation failed, or cancelled).
@@ -334,7 +337,12 @@ pub fn thesis_figures(
     figures.extend(gyro_figures(&e.gyro, o, &mut notes));
     figures.extend(accel_figures(&e.accel, o, &mut notes));
     figures.extend(distance_figures(&e.distance, o, &mut notes));
-    Ok(ThesisFigures { figures, notes })
+    let tables = crate::simulation::thesis_tables::entry_tables(&e);
+    Ok(ThesisFigures {
+        figures,
+        notes,
+        tables,
+    })
 }
 
 #[cfg(test)]
@@ -447,9 +455,86 @@ mod tests {
             rms(x, "thesis pipeline, noise-free")
         );
         assert!(rms(x, "thesis pipeline, datasheet") > rms(x, "thesis pipeline, noise-free"));
+        // The run's entry tables (6.3.1-6.3.3): the truth column is the simulated distortion, the improved
+        // methods land on it, the thesis PSO on six poses says why it gave nothing.
+        assert_eq!(r.tables.len(), 3);
+        let col = |t: usize, head: &str| {
+            r.tables[t]
+                .columns
+                .iter()
+                .find(|c| c.heading.starts_with(head))
+                .unwrap_or_else(|| panic!("table {t}: no column {head}"))
+                .clone()
+        };
+        let truth_mag = col(0, "truth").entries.unwrap();
+        assert!((truth_mag[0] - 1.376).abs() < 1e-9 && (truth_mag[11] + 50.3).abs() < 1e-9);
+        assert_eq!(r.tables[0].row_names()[11], "bias_m,z");
+        let imp = col(0, "improved").entries.unwrap();
+        for k in 0..9 {
+            assert!(
+                (imp[k] - truth_mag[k]).abs() < 0.01,
+                "K entry {k}: {} vs {}",
+                imp[k],
+                truth_mag[k]
+            );
+        }
+        for k in 9..12 {
+            assert!(
+                (imp[k] - truth_mag[k]).abs() < 0.2,
+                "bias_m {k}: {} vs {}",
+                imp[k],
+                truth_mag[k]
+            );
+        }
+        let truth_gyr = col(1, "truth").entries.unwrap();
+        assert!(
+            (truth_gyr[0] - 1.76).abs() < 1e-9 && (truth_gyr[9] - 2.5).abs() < 1e-9,
+            "{truth_gyr:?}"
+        );
+        assert_eq!(col(1, "truth").bias_unit, "deg/s");
+        assert_eq!(col(1, "thesis EKF").bias_unit, "uT");
+        let g = col(1, "improved").entries.unwrap();
+        assert!(
+            (g[0] - 1.76).abs() < 0.05 && (g[9] - 2.5).abs() < 0.5,
+            "{g:?}"
+        );
+        let truth_acc = col(2, "truth").entries.unwrap();
+        let a = col(2, "improved").entries.unwrap();
+        for k in 0..12 {
+            assert!(
+                (a[k] - truth_acc[k]).abs() < 0.01,
+                "T/bias_a entry {k}: {} vs {}",
+                a[k],
+                truth_acc[k]
+            );
+        }
+        let six = col(2, "thesis PSO, 6 poses");
+        assert!(
+            six.entries.is_none() && six.why.contains("at least 9"),
+            "{}",
+            six.why
+        );
         // The result crosses postMessage as JSON.
         let json = serde_json::to_string(&r).unwrap();
         let back: ThesisFigures = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.tables.len(), 3);
+        for (ta, tb) in back.tables.iter().zip(&r.tables) {
+            for (ca, cb) in ta.columns.iter().zip(&tb.columns) {
+                assert_eq!(
+                    (&ca.heading, &ca.bias_unit, &ca.why),
+                    (&cb.heading, &cb.bias_unit, &cb.why)
+                );
+                if let (Some(a), Some(b)) = (ca.entries, cb.entries) {
+                    assert!(
+                        a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12),
+                        "{}",
+                        ca.heading
+                    );
+                } else {
+                    assert_eq!(ca.entries.is_none(), cb.entries.is_none());
+                }
+            }
+        }
         assert_eq!(back.figures.len(), 12);
         for (a, b) in back.figures.iter().zip(&r.figures) {
             assert_eq!(
