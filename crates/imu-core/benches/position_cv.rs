@@ -142,7 +142,11 @@ fn median(v: &mut [f64]) -> f64 {
 /// update. Measured (144 candidates, issue 19): out of sample median 1.07, worst 2.13, least squares
 /// 0.0274 m, |drift| 6.5 deg/min (all as without), after the wait worst 2.90 (without: 2.60); only the
 /// held-out 2018-02-22 chose "left" (1.53 there), the choice on all 16 is the optimal update.
-/// `CV_CONING=1` adds the two-sample coning term (`coning`; twice the candidates).
+/// `CV_CONING=1` adds the two-sample coning term (`coning`; twice the candidates). Measured (96
+/// candidates, issue 19): every held-out session and all 16 choose it (the table then says DIFFERENT), but
+/// out of sample it scores as without (median 1.07, worst 2.13, least squares 0.0274 m; |drift| 6.6
+/// against 6.5 deg/min, the wait's worst 2.61 against 2.60) and x-io's loops end 49 / 143 mm (48 / 136):
+/// no win, loops worse, so it stays off and out of the default grid.
 fn heading_grid() -> Vec<(bool, bool, bool)> {
     let on = |name: &str| std::env::var(name).is_ok_and(|v| v == "1");
     let yaw = if on("CV_ZUPT_YAW") {
