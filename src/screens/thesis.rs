@@ -128,10 +128,10 @@ fn entry_table_view(t: &EntryTable) -> impl IntoView {
     let columns = t.columns.clone();
     let bias = t.bias.clone();
     view! {
+        <p class="hint table-caption">{format!("{}, entry by entry, this run's own numbers: the truth the simulator used, the thesis's printed values, the methods run here (matrix dimensionless; {bias} in the unit under each heading; on a narrow screen the table scrolls sideways).", t.section)}</p>
         <div class="table-scroll" style="overflow-x: auto; max-width: 100%" tabindex="0" role="region"
             aria-label=format!("{}: estimated against true entries", t.section)>
             <table class="entry-table" id=id style="white-space: nowrap">
-                <caption style="white-space: normal; text-align: left">{format!("{}: every entry, the run's own numbers (matrix dimensionless; {bias} in the unit under each heading)", t.section)}</caption>
                 <thead><tr>
                     <th scope="col">"entry"</th>
                     {columns.iter().map(|c| view! { <th scope="col">{c.heading.clone()}<br/><small>{format!("{bias} in {}", c.bias_unit)}</small></th> }).collect_view()}
