@@ -35,7 +35,9 @@ pub fn PlotCanvas(
     #[prop(default = 200)] height: u32,
 ) -> impl IntoView {
     follow_size(node_ref);
-    let style = format!("height: {height}px");
+    // The displayed size never comes from the backing store (a canvas without a CSS width is as wide as its
+    // backing store in CSS px: sizing that to the display times the ratio would widen it again).
+    let style = format!("display: block; width: 100%; height: {height}px");
     let (error, set_error) = signal(None::<String>);
     let file_name = format!("{id}.png");
     let button_name = png_button_name(&id);
@@ -104,7 +106,7 @@ pub fn ScatterCanvas(
                 node_ref=node_ref
                 width=size
                 height=size
-                style="touch-action: none; cursor: grab; aspect-ratio: 1 / 1; height: auto"
+                style="display: block; width: 100%; aspect-ratio: 1 / 1; height: auto; touch-action: none; cursor: grab"
                 tabindex="0"
                 role="img"
                 aria-roledescription="3-D scatter, turn with the arrow keys"

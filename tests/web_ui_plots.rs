@@ -1,0 +1,153 @@
+//! Component tests of the plot canvases (wasm-bindgen-test in headless Chromium): a plot's backing store
+//! follows its displayed size times devicePixelRatio, the effect that drew it re-runs when (and only when)
+//! that size changes, and the canvas is no longer followed once its component is gone (issue 18 item 9).
+//!
+//! Run: `CHROMEDRIVER=/usr/bin/chromedriver cargo test --target wasm32-unknown-unknown --test web_ui_plots`.
+#![cfg(target_arch = "wasm32")]
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use imu_lab_web::plot::plot_size::TICK_FONT_CSS_PX;
+use imu_lab_web::plot::{decimate, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
+use leptos::html::Canvas;
+use leptos::prelude::*;
+use wasm_bindgen::JsCast;
+use wasm_bindgen_test::*;
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+async fn sleep(ms: i32) {
+    let p = js_sys::Promise::new(&mut |resolve, _| {
+        web_sys::window()
+            .unwrap()
+            .set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms)
+            .unwrap();
+    });
+    wasm_bindgen_futures::JsFuture::from(p).await.unwrap();
+}
+
+fn canvas_in(root: &web_sys::HtmlElement) -> web_sys::HtmlCanvasElement {
+    root.query_selector("canvas")
+        .unwrap()
+        .expect("no canvas")
+        .dyn_into()
+        .unwrap()
+}
+
+#[wasm_bindgen_test]
+async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
+    let doc = web_sys::window().unwrap().document().unwrap();
+    let dpr = web_sys::window().unwrap().device_pixel_ratio();
+    let div: web_sys::HtmlElement = doc.create_element("div").unwrap().dyn_into().unwrap();
+    div.style().set_property("width", "500px").unwrap();
+    doc.body().unwrap().append_child(&div).unwrap();
+    let draws = Rc::new(Cell::new(0u32));
+    let (show, set_show) = signal(true);
+    let counted = draws.clone();
+    let handle = leptos::mount::mount_to(div.clone(), move || {
+        let node = NodeRef::<Canvas>::new();
+        let counted = counted.clone();
+        Effect::new(move |_| {
+            let Some(c) = node.get() else { return };
+            counted.set(counted.get() + 1);
+            let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
+            let v: Vec<[f64; 1]> = t.iter().map(|t| [t.sin()]).collect();
+            let b = decimate(&t, &v, 600);
+            let spec = SeriesSpec {
+                title: "Test",
+                unit: "m",
+                channels: ["x"],
+                x_range: None,
+            };
+            let layer = Layer {
+                name: "",
+                style: LayerStyle::Solid,
+                buckets: &b,
+            };
+            draw_series(&c, &spec, &[layer]).unwrap();
+        });
+        view! {
+            <Show when=move || show.get()>
+                <PlotCanvas id="test-plot" node_ref=node height=180 />
+            </Show>
+        }
+    });
+    sleep(200).await;
+    let c = canvas_in(&div);
+    let css = |c: &web_sys::HtmlCanvasElement| {
+        let r = c.get_bounding_client_rect();
+        (r.width(), r.height())
+    };
+    // The canvas fills its figure (the 500 px div less the figure's default 40 px side margins; no page
+    // stylesheet here) at its 180 CSS px height; the backing store is that times the ratio.
+    let (css_w, css_h) = css(&c);
+    assert!(
+        (css_w - 420.0).abs() < 0.5 && (css_h - 180.0).abs() < 0.5,
+        "{css_w} x {css_h}"
+    );
+    assert!(
+        (f64::from(c.width()) - 420.0 * dpr).abs() <= 1.0,
+        "width {}",
+        c.width()
+    );
+    assert!(
+        (f64::from(c.height()) - 180.0 * dpr).abs() <= 1.0,
+        "height {}",
+        c.height()
+    );
+    assert_eq!(
+        c.get_attribute("data-font-px")
+            .unwrap()
+            .parse::<f64>()
+            .unwrap(),
+        TICK_FONT_CSS_PX * dpr
+    );
+    // Drawn at the first (default) size and once more at the measured size, then left alone: no loop.
+    let settled = draws.get();
+    assert!((1..=2).contains(&settled), "{settled} draws");
+    sleep(300).await;
+    assert_eq!(
+        draws.get(),
+        settled,
+        "the plot redraws without a size change"
+    );
+
+    // Narrower: the backing store follows and the plot is redrawn once.
+    div.style().set_property("width", "320px").unwrap();
+    sleep(200).await;
+    assert!((css(&c).0 - 240.0).abs() < 0.5, "{:?}", css(&c));
+    assert!(
+        (f64::from(c.width()) - 240.0 * dpr).abs() <= 1.0,
+        "width {}",
+        c.width()
+    );
+    assert_eq!(draws.get(), settled + 1);
+    let inked = {
+        let ctx: web_sys::CanvasRenderingContext2d =
+            c.get_context("2d").unwrap().unwrap().dyn_into().unwrap();
+        let d = ctx
+            .get_image_data(0, 0, c.width() as i32, c.height() as i32)
+            .unwrap()
+            .data();
+        d.chunks(4).filter(|p| p[0] < 200).count()
+    };
+    assert!(
+        inked > 500,
+        "the resized plot is blank ({inked} dark pixels)"
+    );
+    // Same width again (a layout pass that changes nothing): no redraw.
+    div.style().set_property("width", "320.2px").unwrap();
+    sleep(200).await;
+    assert_eq!(draws.get(), settled + 1);
+
+    // Gone: its component unfollows it; a resize of the page afterwards draws nothing.
+    set_show.set(false);
+    sleep(100).await;
+    assert!(div.query_selector("canvas").unwrap().is_none());
+    div.style().set_property("width", "400px").unwrap();
+    sleep(200).await;
+    assert_eq!(draws.get(), settled + 1);
+    assert_eq!(c.width(), (240.0 * dpr).round() as u32);
+    handle.forget();
+}
