@@ -188,6 +188,9 @@ pub struct LivePlot<const N: usize> {
     legend: Option<Legend>,
     /// The frame being composited (reused allocation).
     frame: Rgba,
+    /// The canvas the whole frame was last handed to, and the background it held (its redraw number):
+    /// while both hold, only the plotting area changes from frame to frame, and only it is handed over.
+    shown: Option<(HtmlCanvasElement, u64)>,
     spans: Vec<ColumnSpan>,
     /// Backgrounds drawn so far (cache misses).
     redraws: u64,
@@ -247,6 +250,7 @@ impl<const N: usize> LivePlot<N> {
             background: None,
             legend: None,
             frame: Rgba::default(),
+            shown: None,
             spans: Vec::new(),
             redraws: 0,
             alt_at_ms: f64::NEG_INFINITY,
@@ -427,8 +431,20 @@ impl<const N: usize> LivePlot<N> {
             return Err(PlotError::NoContext);
         };
         let area = bg.area;
-        self.frame.copy_from(&bg.pixels);
         let (l, t, w, h) = area.rect();
+        // The plotting area's pixels (traces, legend); the rest is the background's, unchanged.
+        let dirty = PixelRect {
+            x0: l.floor() as i64,
+            y0: t.floor() as i64,
+            x1: (l + w).ceil() as i64,
+            y1: (t + h).ceil() as i64,
+        };
+        let whole = !matches!(&self.shown, Some((c, n)) if c == canvas && *n == self.redraws);
+        if whole {
+            self.frame.copy_from(&bg.pixels);
+        } else {
+            self.frame.copy_rect_from(&bg.pixels, dirty);
+        }
         if let (Some(t_end), Some(_)) = (t_end, data) {
             let clip = PixelRect {
                 x0: l as i64,
@@ -489,9 +505,22 @@ impl<const N: usize> LivePlot<N> {
             self.frame.height as u32,
         )
         .map_err(draw_err)?;
-        context_of(canvas)?
-            .put_image_data(&img, 0, 0)
+        let ctx = context_of(canvas)?;
+        if whole {
+            ctx.put_image_data(&img, 0, 0).map_err(draw_err)?;
+            self.shown = Some((canvas.clone(), self.redraws));
+        } else {
+            ctx.put_image_data_with_dirty_x_and_dirty_y_and_dirty_width_and_dirty_height(
+                &img,
+                0,
+                0,
+                dirty.x0 as i32,
+                dirty.y0 as i32,
+                (dirty.x1 - dirty.x0) as i32,
+                (dirty.y1 - dirty.y0) as i32,
+            )
             .map_err(draw_err)?;
+        }
         let now = js_sys::Date::now();
         if now - self.alt_at_ms >= 1000.0 {
             self.alt_at_ms = now;

@@ -40,6 +40,33 @@ impl Rgba {
         self.data.extend_from_slice(&other.data);
     }
 
+    /// Copies `other`'s pixels inside `rect` (clipped to both images) into this image, which must be as
+    /// large as `other` (else it becomes a copy of it): the live plots restore only the plotting area of
+    /// their background each frame.
+    pub fn copy_rect_from(&mut self, other: &Rgba, rect: PixelRect) {
+        if (self.width, self.height) != (other.width, other.height)
+            || self.data.len() != other.data.len()
+        {
+            self.copy_from(other);
+            return;
+        }
+        let (x0, x1) = (
+            rect.x0.max(0) as usize,
+            (rect.x1.max(0) as usize).min(self.width),
+        );
+        let (y0, y1) = (
+            rect.y0.max(0) as usize,
+            (rect.y1.max(0) as usize).min(self.height),
+        );
+        if x0 >= x1 {
+            return;
+        }
+        for y in y0..y1 {
+            let (a, b) = ((y * self.width + x0) * 4, (y * self.width + x1) * 4);
+            self.data[a..b].copy_from_slice(&other.data[a..b]);
+        }
+    }
+
     /// The pixel at column `x`, row `y`.
     pub fn pixel(&self, x: usize, y: usize) -> Option<[u8; 4]> {
         let i = (y * self.width + x) * 4;
@@ -164,6 +191,34 @@ mod tests {
         img.fill_column(f64::NAN, 1, 0.0, 1.0, [0, 0, 0], clip);
         img.fill_column(100.0, 1, 0.0, 1.0, [0, 0, 0], ALL);
         assert_eq!(img.data.chunks(4).filter(|p| p[0] == 0).count(), 16);
+    }
+
+    #[test]
+    fn a_rectangle_copy_restores_only_the_rectangle() {
+        let bg = white(6, 4);
+        let mut img = Rgba::from_data(6, 4, vec![0; 96]).unwrap();
+        let rect = PixelRect {
+            x0: 1,
+            y0: 1,
+            x1: 4,
+            y1: 9,
+        };
+        img.copy_rect_from(&bg, rect);
+        // Columns 1..4 of rows 1..4 (the rectangle clipped to the image) are white, the rest untouched.
+        for y in 0..4 {
+            for x in 0..6 {
+                let want = if (1..4).contains(&x) && y >= 1 {
+                    255
+                } else {
+                    0
+                };
+                assert_eq!(img.pixel(x, y).unwrap()[0], want, "({x}, {y})");
+            }
+        }
+        // A different size becomes a full copy.
+        let mut small = white(2, 2);
+        small.copy_rect_from(&Rgba::from_data(6, 4, vec![7; 96]).unwrap(), rect);
+        assert_eq!((small.width, small.height, small.data[95]), (6, 4, 7));
     }
 
     #[test]
