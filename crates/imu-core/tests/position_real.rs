@@ -2,7 +2,8 @@
 //! track, scored as PyShoe scores: `navigation::pyshoe_score`), x-io's NGIMU loops (end-point distance from the start), x-io's stairs (climb) and straight
 //! line (straightness); the thesis pipeline's error on the same data, beside the filter's.
 
-use imu_core::io::import::{pyshoe, xio};
+use imu_core::calibration::sensor_delay::GyroStamp;
+use imu_core::io::import::{pyshoe, xio, Format};
 use imu_core::navigation::position::{track, TrackMethod, TrackOptions};
 use imu_core::navigation::pyshoe_score::score;
 use imu_core::navigation::stance_detector::{stance_onsets, stance_periods, MIN_SWING_S};
@@ -18,9 +19,13 @@ fn fixture(p: &str) -> String {
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// The track with the defaults (one set for every recording), no calibration.
+/// The track with the defaults (one set for every recording), no calibration. PyShoe's format declares its
+/// gyro samples interval means, the defaults' fallback, so this is also the track its declaration gives.
 fn default_track(rec: &imu_core::Recording) -> imu_core::navigation::position::Track {
-    track(rec, None, &TrackOptions::default(), &mut Silent).unwrap()
+    assert_eq!(Format::PyShoe.gyro_stamp(), Some(GyroStamp::IntervalMean));
+    let o = TrackOptions::default();
+    assert_eq!(o.declared_by(Format::PyShoe.gyro_stamp()).eskf(), o.eskf());
+    track(rec, None, &o, &mut Silent).unwrap()
 }
 
 /// A gzip-compressed PyShoe trial of tests/fixtures/pyshoe-vicon (`trials::read_trial`).
@@ -269,21 +274,37 @@ fn cal_inertial(name: &str) -> imu_core::Recording {
         .recording
 }
 
+/// The track defaults with the gyro sample convention x-io's format declares (`Format::gyro_stamp`: point
+/// samples), as a caller that knows the file's format runs them.
+fn xio_options(format: Format) -> TrackOptions {
+    TrackOptions::default().declared_by(format.gyro_stamp())
+}
+
 /// x-io's published end-point errors (3-D, `gait_tracking.py` prints the norm of the last position):
-/// 82 mm (short walk), 421 mm (long walk).
+/// 82 mm (short walk), 421 mm (long walk). With the gyro read as x-io's format declares (point samples) the
+/// loops close better than read as interval means (the filter's fallback): 29 / 50 mm against 48 / 136 mm.
 #[test]
 fn xio_ngimu_loops_close() {
+    assert_eq!(Format::XioNgimu.gyro_stamp(), Some(GyroStamp::Instant));
     for (name, xio_m) in [("short_walk.csv", 0.082), ("long_walk.csv", 0.421)] {
         let rec = ngimu(name);
-        let t = track(&rec, None, &TrackOptions::default(), &mut Silent).unwrap();
+        let o = xio_options(Format::XioNgimu);
+        let t = track(&rec, None, &o, &mut Silent).unwrap();
         let end = t.position_m.last().unwrap() - t.position_m[0];
+        let means = track(&rec, None, &TrackOptions::default(), &mut Silent).unwrap();
+        let means_end = means.summary.end_to_start_m;
+        println!(
+            "{name}: gyro as point samples (declared) end point {:.3} m, as interval means {means_end:.3} m",
+            end.norm()
+        );
+        assert!(end.norm() < 0.7 * means_end, "{name}: {} m", end.norm());
         // Without the level-floor resets: zero-velocity updates alone leave a false climb.
         let free = track(
             &rec,
             None,
             &TrackOptions {
                 level_floor: None,
-                ..TrackOptions::default()
+                ..o
             },
             &mut Silent,
         )
@@ -328,7 +349,14 @@ fn xio_ngimu_loops_close() {
 
 #[test]
 fn xio_stairs_climb_and_straight_line() {
-    let t = default_track(&cal_inertial("stairsAndCorridor_CalInertialAndMag.csv"));
+    let o = xio_options(Format::XioCalInertialAndMag);
+    let t = track(
+        &cal_inertial("stairsAndCorridor_CalInertialAndMag.csv"),
+        None,
+        &o,
+        &mut Silent,
+    )
+    .unwrap();
     let c = climb(&t.position_m);
     println!(
         "stairs and corridor: climb {c:.2} m, {:.1} m walked",
@@ -336,13 +364,19 @@ fn xio_stairs_climb_and_straight_line() {
     );
     assert!((c - 3.0).abs() < 0.3, "climb {c} m");
 
-    let t = default_track(&cal_inertial("spiralStairs_CalInertialAndMag.csv"));
+    let t = track(
+        &cal_inertial("spiralStairs_CalInertialAndMag.csv"),
+        None,
+        &o,
+        &mut Silent,
+    )
+    .unwrap();
     let c = climb(&t.position_m);
     println!("spiral stairs: climb {c:.2} m");
     assert!((5.0..6.5).contains(&c), "climb {c} m");
 
     let rec = cal_inertial("straightLine_CalInertialAndMag.csv");
-    let t = track(&rec, None, &TrackOptions::default(), &mut Silent).unwrap();
+    let t = track(&rec, None, &o, &mut Silent).unwrap();
     let s = straightness(&t.position_m).unwrap();
     let len = end_to_start(&t.position_m);
     println!(
@@ -364,7 +398,7 @@ fn xio_stairs_climb_and_straight_line() {
         None,
         &TrackOptions {
             magnetometer: Some(true),
-            ..TrackOptions::default()
+            ..o
         },
         &mut Silent,
     )

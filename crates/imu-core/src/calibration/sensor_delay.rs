@@ -34,6 +34,8 @@
 //! Not in the thesis (it names the delay but does not estimate it), nor in imu_tk, imucal or MotionCal.
 
 use crate::calibration::CalibrationError;
+/// What a gyro sample stands for: a property of the recording's source (`io::gyro_stamp`).
+pub use crate::io::gyro_stamp::GyroStamp;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -58,26 +60,6 @@ pub struct DelayOptions {
     pub min_rate_rad_s: f64,
     /// Which instant a gyro sample stands for.
     pub gyro_stamp: GyroStamp,
-}
-
-/// The instant a gyro sample stands for (the other stream's sample always stands at its time stamp).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum GyroStamp {
-    /// Sample k is the rate at t_k (a real sensor's reading; a trajectory sampled at t_k).
-    #[default]
-    Instant,
-    /// Sample k is the mean rate over (t_k-1, t_k], standing at t_k - dt/2 (the thesis's Eq. 6.1 simulation).
-    IntervalMean,
-}
-
-impl GyroStamp {
-    /// How many samples before its time stamp a gyro sample stands.
-    fn offset_samples(self) -> f64 {
-        match self {
-            GyroStamp::Instant => 0.0,
-            GyroStamp::IntervalMean => 0.5,
-        }
-    }
 }
 
 impl Default for DelayOptions {

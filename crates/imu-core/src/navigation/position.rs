@@ -3,6 +3,7 @@
 //! track's summary (distance travelled, end-point distance from the start) and the drift budget.
 
 use crate::calibration::{CalibrationSet, SensorKind};
+use crate::io::gyro_stamp::GyroStamp;
 use crate::io::recording::{Recording, RecordingError};
 use crate::math::quadrature::Rule;
 use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdChoice};
@@ -106,6 +107,11 @@ pub struct TrackOptions {
     /// Two-sample attitude step with the coning term (`EskfOptions::coning`); false: the end sample.
     #[serde(default)]
     pub coning: bool,
+    /// What a gyro sample stands for (`EskfOptions::gyro_stamp`): the source's declaration
+    /// (`io::import::Format::gyro_stamp`, set with `declared_by`); `None`: not declared, the interval mean
+    /// (the filter's end-sample step as it always was).
+    #[serde(default)]
+    pub gyro_stamp: Option<GyroStamp>,
     /// Heading from the magnetometer where the field is clean: `None` = when a magnetometer calibration
     /// is given, `Some(true)` = whenever the recording has a magnetometer, `Some(false)` = never.
     pub magnetometer: Option<bool>,
@@ -158,6 +164,7 @@ impl Default for TrackOptions {
             zupt_leaves_yaw: false,
             zupt_leaves_yaw_bias: false,
             coning: false,
+            gyro_stamp: None,
             magnetometer: None,
             level_floor: Some(LevelFloorOptions::default()),
             quadrature: Rule::Trapezoid,
@@ -193,6 +200,16 @@ impl TrackOptions {
         }
     }
 
+    /// These options with the gyro sample convention the recording's source declares
+    /// (`io::import::Format::gyro_stamp`, `simulation::Scenario::gyro_stamp`), unless one is already set (an
+    /// override); `None` (a source that does not say) leaves the fallback, the interval mean.
+    pub fn declared_by(self, stamp: Option<GyroStamp>) -> Self {
+        TrackOptions {
+            gyro_stamp: self.gyro_stamp.or(stamp),
+            ..self
+        }
+    }
+
     /// The filter settings these options imply (`zupt_eskf::run`).
     pub fn eskf(&self) -> EskfOptions {
         EskfOptions {
@@ -205,6 +222,7 @@ impl TrackOptions {
             zupt_leaves_yaw: self.zupt_leaves_yaw,
             zupt_leaves_yaw_bias: self.zupt_leaves_yaw_bias,
             coning: self.coning,
+            gyro_stamp: self.gyro_stamp.unwrap_or(GyroStamp::IntervalMean),
             level_floor: self.level_floor,
             smooth: self.smooth,
             ..EskfOptions::default()

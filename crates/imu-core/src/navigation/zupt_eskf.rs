@@ -16,6 +16,7 @@
 //! The generic `ekf.rs` (5.3.3) works on dense dynamic matrices; this filter is fixed-size and exploits
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
+pub use crate::io::gyro_stamp::GyroStamp;
 pub use crate::navigation::error_state::Cov15;
 use crate::navigation::error_state::{
     phi_left_rows, rows, transpose15, HRow, History, StepRecord, UpdateRecord, BA, BG, M3, MAX_M,
@@ -130,6 +131,17 @@ pub struct EskfOptions {
     /// every fold picks it by a hair but out of sample it scores as without (1.07 / 2.13): off.
     #[serde(default)]
     pub coning: bool,
+    /// What a gyro sample stands for, and so the rate of the attitude step over (t_k-1, t_k]:
+    /// `IntervalMean` (the sample is the mean rate over the interval ending at t_k, Eq. 6.1's simulation):
+    /// w_k; `Instant` (the rate at t_k, a point sample): the mean of the rate's linear interpolant over the
+    /// interval, (w_k-1 + w_k) / 2 (trapezoid). The recording's source declares it
+    /// (`io::import::Format::gyro_stamp`, `simulation::Scenario::gyro_stamp`); `TrackOptions::gyro_stamp`.
+    #[serde(default = "interval_mean")]
+    pub gyro_stamp: GyroStamp,
+}
+
+fn interval_mean() -> GyroStamp {
+    GyroStamp::IntervalMean
 }
 
 impl Default for EskfOptions {
@@ -151,6 +163,7 @@ impl Default for EskfOptions {
             zupt_leaves_yaw: false,
             zupt_leaves_yaw_bias: false,
             coning: false,
+            gyro_stamp: GyroStamp::IntervalMean,
         }
     }
 }
@@ -181,6 +194,8 @@ pub struct ZuptEskf {
     last_yaw_rad: f64,
     /// The previous step's bias-corrected rate, rad/s (for `coning`).
     prev_w: Option<Vector3<f64>>,
+    /// The previous gyro sample as measured, rad/s (for `GyroStamp::Instant`).
+    prev_gyr: Option<Vector3<f64>>,
 }
 
 /// Columns of `m` in place: m <- Phi m.
@@ -274,13 +289,24 @@ impl ZuptEskf {
             record: None,
             last_yaw_rad: 0.0,
             prev_w: None,
+            prev_gyr: None,
         }
+    }
+
+    /// Tells the filter the gyro sample at the start (t_0): with `GyroStamp::Instant` the first step's rate
+    /// is then the trapezoid between it and the next sample.
+    pub fn start_gyro(&mut self, gyr_rad_s: &Vector3<f64>) {
+        self.prev_gyr = Some(*gyr_rad_s);
     }
 
     /// Prediction over `dt_s` with the raw (calibrated) specific force and rate.
     pub fn predict(&mut self, acc_mps2: &Vector3<f64>, gyr_rad_s: &Vector3<f64>, dt_s: f64) {
         let f = acc_mps2 - self.bias_a;
-        let mut w = gyr_rad_s - self.bias_g;
+        let mut w = match (self.opts.gyro_stamp, self.prev_gyr) {
+            (GyroStamp::Instant, Some(g0)) => (g0 + gyr_rad_s) * 0.5 - self.bias_g,
+            _ => gyr_rad_s - self.bias_g,
+        };
+        self.prev_gyr = Some(*gyr_rad_s);
         if self.opts.coning {
             let now = w;
             if let Some(w0) = self.prev_w {
@@ -575,6 +601,7 @@ pub fn run(
         opts.g_mps2 = mean_a.norm();
     }
     let mut f = ZuptEskf::new(q0, Vector3::zeros(), opts);
+    f.start_gyro(&gyr_rad_s[0]);
     if still_at_start && opts.gyro_bias_from_rest && still_run.len() > 1 {
         // The initial gyro bias is the mean rate over the whole first still run: its uncertainty is the
         // rate's scatter over sqrt(N), tripled because a "still" foot or hand is not perfectly still,
@@ -973,5 +1000,81 @@ mod tests {
         let (_, c) = yaw_end(Some(&disturbed));
         assert_eq!(c.taken + c.norm_off, stances);
         assert!((14..=16).contains(&c.norm_off), "{c}");
+    }
+
+    /// A smooth tumble about three axes (rates up to about 6 rad/s), sampled at t_k: a point-sampled gyro.
+    struct Wobble;
+
+    impl crate::simulation::trajectory::Trajectory for Wobble {
+        fn duration_s(&self) -> f64 {
+            20.0
+        }
+        fn orientation(&self, t: f64) -> UnitQuaternion<f64> {
+            use std::f64::consts::TAU;
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 1.2 * (TAU * 0.7 * t).sin())
+                * UnitQuaternion::from_axis_angle(
+                    &Vector3::x_axis(),
+                    0.8 * (TAU * 1.3 * t + 0.4).sin(),
+                )
+                * UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.5 * (TAU * 0.5 * t).sin())
+        }
+    }
+
+    /// RMS over the samples of the attitude error, deg, of the filter's attitude propagated (no updates)
+    /// over a noise-free simulated stream, the gyro read as `stamp`.
+    fn attitude_rms_deg(sim: &crate::simulation::Simulated, stamp: GyroStamp) -> f64 {
+        let rec = &sim.recording;
+        let (acc, gyr) = (rec.acc.as_ref().unwrap(), rec.gyr.as_ref().unwrap());
+        let truth = &sim.truth.orientation;
+        let opts = EskfOptions {
+            gyro_stamp: stamp,
+            ..EskfOptions::default()
+        };
+        let mut f = ZuptEskf::new(truth[0], Vector3::zeros(), opts);
+        f.start_gyro(&gyr[0]);
+        let mut sum = 0.0;
+        for k in 1..rec.len() {
+            f.predict(&acc[k], &gyr[k], rec.t_s[k] - rec.t_s[k - 1]);
+            sum += f.nav.q.angle_to(&truth[k]).to_degrees().powi(2);
+        }
+        (sum / (rec.len() - 1) as f64).sqrt()
+    }
+
+    /// Each gyro stream integrates more exactly read as what it is: the thesis's Eq. 6.1 angle signal
+    /// (`Scenario::Rotations`, sample k the mean rate over (t_k-1, t_k]) with the interval mean (exact: the
+    /// rate is constant over each step), a trajectory sampled at t_k (`Scenario::Custom`) with the point
+    /// convention (the trapezoid: its error is second order where the end sample's is a half-sample lead).
+    #[test]
+    fn each_gyro_stream_integrates_best_read_as_what_it_is() {
+        use crate::simulation::{simulate, Scenario, SimConfig};
+        let means = simulate(&SimConfig {
+            duration_s: 20.0,
+            ..SimConfig::preset(Scenario::Rotations, 3)
+        })
+        .unwrap();
+        assert_eq!(Scenario::Rotations.gyro_stamp(), GyroStamp::IntervalMean);
+        let (m_int, m_pt) = (
+            attitude_rms_deg(&means, GyroStamp::IntervalMean),
+            attitude_rms_deg(&means, GyroStamp::Instant),
+        );
+        let wobble = Scenario::Custom(std::sync::Arc::new(Wobble));
+        assert_eq!(wobble.gyro_stamp(), GyroStamp::Instant);
+        let points = simulate(&SimConfig {
+            scenario: wobble,
+            ..SimConfig::default()
+        })
+        .unwrap();
+        let (p_int, p_pt) = (
+            attitude_rms_deg(&points, GyroStamp::IntervalMean),
+            attitude_rms_deg(&points, GyroStamp::Instant),
+        );
+        println!(
+            "attitude RMS error, deg: Eq. 6.1 interval means read as interval means {m_int:.2e}, as point \
+             samples {m_pt:.2e}; point samples read as interval means {p_int:.2e}, as point samples {p_pt:.2e}"
+        );
+        assert!(m_int < 1e-6, "{m_int}");
+        assert!(m_pt > 100.0 * m_int.max(1e-9), "{m_pt}");
+        assert!(p_pt < 0.1 * p_int, "{p_pt} against {p_int}");
+        assert!(p_int > 0.05, "{p_int}");
     }
 }

@@ -11,6 +11,7 @@ pub mod motioncal;
 pub mod pyshoe;
 pub mod xio;
 
+use crate::io::gyro_stamp::GyroStamp;
 use crate::io::recording::{Recording, RecordingError, Sample};
 use crate::io::recording_csv::{self, CsvError};
 use crate::io::truth::GroundTruth;
@@ -56,6 +57,43 @@ impl Format {
             Format::PyShoe => "PyShoe trial",
             Format::ImuTk(_) => "imu_tk four-column",
             Format::MotionCal => "MotionCal Raw: log",
+        }
+    }
+}
+
+impl Format {
+    /// What a gyro sample of this format stands for (the attitude step of `navigation::zupt_eskf` and the
+    /// lag estimate of `calibration::sensor_delay` read it so), with the physical reason; `None` where the
+    /// format is a generic logger of whatever sensor (imucal, imu_tk, MotionCal: calibration sessions),
+    /// which `TrackOptions::gyro_stamp`'s fallback (the interval mean) then covers.
+    pub fn gyro_stamp(self) -> Option<GyroStamp> {
+        self.gyro_stamp_reason().map(|(s, _)| s)
+    }
+
+    /// `gyro_stamp` and its one-line reason.
+    pub fn gyro_stamp_reason(self) -> Option<(GyroStamp, &'static str)> {
+        match self {
+            Format::Canonical => Some((
+                GyroStamp::Instant,
+                "the imu-lab board's MPU-9250 writes to its FIFO, at each tick of the output rate, the value of \
+                 its digital low-pass filter at that tick (a point sample of the filtered rate; the filter's \
+                 delay is a lag, not an average over the output interval)",
+            )),
+            Format::XioNgimu | Format::XioCalInertialAndMag => Some((
+                GyroStamp::Instant,
+                "x-io's IMUs read their MEMS gyroscope's output register at each sample and send that reading \
+                 (a point sample of the sensor's low-passed rate), not a mean over the interval",
+            )),
+            Format::PyShoe => Some((
+                GyroStamp::IntervalMean,
+                "the PyShoe trials' industrial IMU oversamples its sensors and outputs at 200 Hz the \
+                 moving average (boxcar) of the internal samples since the previous output, i.e. the mean \
+                 over the interval ending at t_k",
+            )),
+            Format::ImucalAnnotated
+            | Format::ImucalFerraris
+            | Format::ImuTk(_)
+            | Format::MotionCal => None,
         }
     }
 }
