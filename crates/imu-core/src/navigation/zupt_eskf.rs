@@ -125,9 +125,9 @@ pub struct EskfOptions {
     /// phi = w_k dt + (w_{k-1} dt x w_k dt) / 12, each sample taken as its interval's mean rate (as the
     /// filter's end-sample step does). False: phi = w_k dt. Measured on the PyShoe trials (issue 19):
     /// median heading drift 6.77 against 6.88 deg/min, in-sample median ratio 1.08 against 1.07, x-io
-    /// loops 49 / 143 mm against 48 / 136: a foot's coning is no cause of its heading drift. (With the
-    /// trapezoid (w_{k-1} + w_k) / 2 instead of w_k, i.e. point samples: x-io loops 29 / 55 mm but the
-    /// PyShoe median 1.16; not kept.) In the cross-validation (`benches/position_cv.rs`, `CV_CONING=1`)
+    /// loops 49 / 143 mm against 48 / 136: a foot's coning is no cause of its heading drift. (Reading x-io's
+    /// gyro as point samples instead, `gyro_stamp`, their loops end 29 / 50 mm; PyShoe's median with its gyro
+    /// so read 1.16: each source declares its own.) In the cross-validation (`benches/position_cv.rs`, `CV_CONING=1`)
     /// every fold picks it by a hair but out of sample it scores as without (1.07 / 2.13): off.
     #[serde(default)]
     pub coning: bool,
