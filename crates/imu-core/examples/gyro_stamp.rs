@@ -7,7 +7,7 @@
 //! The convention was found on the NGIMU loops (short and long walk); the CalInertialAndMag walks (straight
 //! line, stairs and corridor, spiral stairs) are the held-out check.
 //!
-//! `cargo run --release -p imu-core --example gyro_stamp`
+//! `cargo run --release -p imu-core --example gyro_stamp` (`CONING=1`: with the two-sample coning term too)
 
 #[path = "../benches/common/heading.rs"]
 #[allow(dead_code)]
@@ -55,6 +55,7 @@ fn main() -> Result<(), String> {
                 let o = TrackOptions {
                     gyro_stamp: Some(stamp),
                     magnetometer: Some(mag),
+                    coning: std::env::var("CONING").is_ok_and(|v| v == "1"),
                     ..TrackOptions::default()
                 };
                 let t = track(&rec, None, &o, &mut Silent).map_err(|e| e.to_string())?;
