@@ -351,8 +351,29 @@ export async function runStateChecks(h) {
     assert(/bias \(raw counts \(unit unknown\)\)/.test(text) && /T \(measured = T true \+ bias\), raw counts \(unit unknown\) per m\/s\^2/.test(text), text.slice(0, 400));
     assert(/T is in counts per m\/s\^2 and the bias in counts; the corrected values are in m\/s\^2/.test(text), text.slice(0, 600));
     const plot = await label('#acc-before-after', /m\/s\^2 calibrated; raw in raw counts \(unit unknown\)/);
+    // Saved and exported, the file says what T and bias are in (measured_unit), beside unit m/s^2.
+    // Into the set to save: already in use (an improved result that did not fail goes in), or pressed in.
+    if (await imp.locator('button.use-anyway').count()) {
+      await imp.locator('details summary').first().click();
+      await imp.locator('button.use-anyway').click();
+    } else if (await imp.locator('button.use-result:not([disabled])').count()) {
+      await imp.locator('button.use-result').click();
+    }
+    await page.click('#step-save');
+    await page.fill('#save-name', 'imucal counts');
+    await page.click('#save-calibration');
+    await page.waitForSelector('#calibrate-notice:has-text("saved as")', { timeout: 10000 });
+    await page.click('#tab-library');
+    const row = page.locator('.library-row[data-name="imucal counts"]').first();
+    const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 10000 }), row.locator('button.export').click()]);
+    const out = path.join(TMP, 'imucal-counts-' + dl.suggestedFilename());
+    await dl.saveAs(out);
+    const saved = JSON.parse(fs.readFileSync(out, 'utf8'));
+    assert(saved.accelerometer.measured_unit === 'raw counts (unit unknown)' && saved.accelerometer.unit === 'm/s^2', JSON.stringify(saved.accelerometer).slice(0, 300));
+    assert(/T is in counts per m\/s\^2 and the bias in counts/.test(saved.accelerometer.notes), saved.accelerometer.notes);
+    await page.click('#tab-calibrate');
     await page.click('#step-mag');
-    return `Live: "${acc.slice(0, 60)}"; Position: "${warn.slice(0, 80)}..."; pose "${tick}"; plot "${plot.slice(0, 90)}"`;
+    return `Live: "${acc.slice(0, 60)}"; Position: "${warn.slice(0, 80)}..."; pose "${tick}"; plot "${plot.slice(0, 90)}"; file: measured_unit "${saved.accelerometer.measured_unit}", unit ${saved.accelerometer.unit}`;
   });
 
   await check('State 4: a Thesis run left on another tab finishes, and its figures stay across tab changes', async () => {

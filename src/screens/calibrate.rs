@@ -145,10 +145,13 @@ fn start_step_recording(state: AppState, cs: CalibrateState) {
     cs.notice.set(None);
 }
 
-/// A result solved on data that is not in SI (an imucal session's raw counts, `data_units`) says in its notes
-/// (and so in the saved file) what its T and bias are in.
+/// A result solved on data that is not in SI (an imucal session's raw counts, `data_units`) says what its T
+/// and bias are in: `measured_unit` (the saved file's `measured_unit`) and a sentence in its notes.
 fn note_units(outcome: &mut Outcome, board: &str) {
     let note = |c: &mut SensorCalibration| {
+        if !crate::data_units::raw_is_si(board, c.kind) {
+            c.measured_unit = Some(crate::data_units::raw_unit(board, c.kind).to_string());
+        }
         if let Some(n) = crate::data_units::calibration_units_note(board, c.kind) {
             if !c.meta.notes.contains(&n) {
                 if !c.meta.notes.is_empty() {

@@ -41,7 +41,7 @@ const FRAME_FIELDS: [&str; 6] = [
     "dip_mean_deg",
     "dip_spread_deg",
 ];
-const SENSOR_FIELDS: [&str; 11] = [
+const SENSOR_FIELDS: [&str; 12] = [
     "T",
     "bias",
     "unit",
@@ -53,6 +53,7 @@ const SENSOR_FIELDS: [&str; 11] = [
     "notes",
     "delay_s",
     "delay_std_s",
+    "measured_unit",
 ];
 /// Largest lag a file may hold, s (a lag of seconds means the streams do not belong together).
 pub const MAX_DELAY_S: f64 = 1.0;
@@ -134,6 +135,9 @@ struct SensorOut<'a> {
     /// Its standard deviation, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     delay_std_s: Option<f64>,
+    /// The unit T and bias map from when not SI (optional).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    measured_unit: Option<&'a str>,
 }
 
 #[derive(Serialize)]
@@ -170,6 +174,7 @@ fn sensor_out(kind: SensorKind, c: &SensorCalibration) -> SensorOut<'_> {
         notes: &c.meta.notes,
         delay_s: c.delay.map(|d| d.lag_s),
         delay_std_s: c.delay.map(|d| d.std_s),
+        measured_unit: c.measured_unit.as_deref(),
     }
 }
 
@@ -532,6 +537,8 @@ fn sensor(kind: SensorKind, v: &Value) -> Result<SensorCalibration, CalibrationF
     };
     let mut cal = SensorCalibration::new(kind, model, meta);
     cal.delay = delay(kind, obj)?;
+    let measured = opt_string(obj, "measured_unit", &format!("{name}.measured_unit"))?;
+    cal.measured_unit = (!measured.trim().is_empty()).then_some(measured);
     Ok(cal)
 }
 
@@ -636,6 +643,28 @@ mod tests {
         );
         assert_eq!(from_json(&text).unwrap(), s);
         assert_eq!(from_bytes(text.as_bytes()).unwrap(), s);
+    }
+
+    /// A calibration solved on raw counts says so: `measured_unit` round-trips, is absent for SI, and a
+    /// non-string is refused.
+    #[test]
+    fn measured_unit_round_trips_and_is_optional() {
+        let mut s = set();
+        assert!(!to_json(&s).contains("measured_unit"));
+        if let Some(m) = s.magnetometer.as_mut() {
+            m.measured_unit = Some("raw counts (unit unknown)".into());
+        }
+        let text = to_json(&s);
+        assert!(
+            text.contains("\"measured_unit\": \"raw counts (unit unknown)\""),
+            "{text}"
+        );
+        assert_eq!(from_json(&text).unwrap(), s);
+        let bad = text.replace("\"raw counts (unit unknown)\"", "3");
+        assert!(from_json(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("magnetometer.measured_unit"));
     }
 
     #[test]

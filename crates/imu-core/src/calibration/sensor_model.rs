@@ -220,6 +220,11 @@ pub struct SensorCalibration {
     /// The lag behind the gyrometer (magnetometer and accelerometer only), when estimated.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub delay: Option<SensorDelay>,
+    /// The unit of the measured values when it is not the sensor's SI unit (e.g. "raw counts (unit unknown)":
+    /// solved on an imucal session's raw counts): then T is in that unit per SI unit and the bias in that unit;
+    /// the corrected values are SI. `None`: measured in SI, T dimensionless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_unit: Option<String>,
 }
 
 impl SensorCalibration {
@@ -229,6 +234,7 @@ impl SensorCalibration {
             model,
             meta,
             delay: None,
+            measured_unit: None,
         }
     }
 
