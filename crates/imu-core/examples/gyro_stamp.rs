@@ -7,7 +7,9 @@
 //! The convention was found on the NGIMU loops (short and long walk); the CalInertialAndMag walks (straight
 //! line, stairs and corridor, spiral stairs) are the held-out check.
 //!
-//! `cargo run --release -p imu-core --example gyro_stamp` (`CONING=1`: with the two-sample coning term too)
+//! `cargo run --release -p imu-core --example gyro_stamp` (`CONING=1`: with the two-sample coning term too;
+//! `LAG=1`: also the accelerometer's and magnetometer's lag behind the gyro, `sensor_delay::estimate_lag` with the
+//! gyro read as point samples)
 
 #[path = "../benches/common/heading.rs"]
 #[allow(dead_code)]
@@ -45,6 +47,9 @@ fn main() -> Result<(), String> {
             Format::XioNgimu => trials::xio_walk(name)?,
             _ => trials::xio_cal_walk(name)?,
         };
+        if std::env::var("LAG").is_ok_and(|v| v == "1") {
+            lags(name, &rec);
+        }
         let mags: &[bool] = if rec.mag.is_some() {
             &[false, true]
         } else {
@@ -84,4 +89,32 @@ fn main() -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// The lag of the accelerometer and of the magnetometer behind the gyro, ms (point-sampled gyro; the fit's
+/// share of the stream's change explained beside it).
+fn lags(name: &str, rec: &imu_core::Recording) {
+    use imu_core::calibration::sensor_delay::{estimate_lag, DelayOptions};
+    let o = DelayOptions {
+        gyro_stamp: GyroStamp::Instant,
+        min_explained: 0.0,
+        ..DelayOptions::default()
+    };
+    let Some(gyr) = rec.gyr.as_deref() else {
+        return;
+    };
+    for (label, v) in [("acc", rec.acc.as_deref()), ("mag", rec.mag.as_deref())] {
+        let Some(v) = v else { continue };
+        match estimate_lag(&rec.t_s, gyr, v, &o) {
+            Ok(e) => println!(
+                "{name}: {label} lags the gyro by {:.2} +- {:.2} ms ({:.0} % explained, {} samples; dt {:.2} ms)",
+                1e3 * e.lag_s,
+                1e3 * e.std_s,
+                100.0 * e.explained,
+                e.samples,
+                1e3 * (rec.t_s[1] - rec.t_s[0])
+            ),
+            Err(e) => println!("{name}: {label}: {e}"),
+        }
+    }
 }
