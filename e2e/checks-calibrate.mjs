@@ -2,6 +2,7 @@
 // survives leaving the screen, honest side-by-side results.
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
 // Runs on a page of its own (the default simulated board: tumble with the thesis's distortions, 200 Hz).
+import { openPage } from './harness.mjs';
 
 const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 
@@ -18,15 +19,9 @@ async function recordOver(page) {
 
 export async function runCalibrateChecks(h) {
   const { check, assert, waitFor, context, server, pageErrors } = h;
-  const page = await context.newPage();
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
-  });
+  const page = await openPage(h, '?tab=calibrate', '#step-body-mag');
   const path = await import('node:path');
   const shot = (name) => page.screenshot({ path: path.join(h.OUT, `${name}.png`), fullPage: true });
-  await page.goto(`${server.url}?tab=calibrate`, { waitUntil: 'load' });
-  await page.waitForSelector('#step-body-mag', { timeout: 30000 });
 
   let liveGaps = NaN;
   await check('Calibrate 2: the live coverage never goes down and reaches "good enough to solve" within 60 s of tumbling', async () => {

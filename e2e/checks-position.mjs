@@ -4,6 +4,7 @@
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
 // Runs on a page of its own.
 
+import { openPage } from './harness.mjs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -17,13 +18,7 @@ const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 
 export async function runPositionChecks(h) {
   const { check, assert, waitFor, context, server, pageErrors } = h;
-  const page = await context.newPage();
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
-  });
-  await page.goto(server.url, { waitUntil: 'load' });
-  await page.waitForSelector('#source-kind', { timeout: 30000 });
+  const page = await openPage(h, '', '#source-kind');
 
   // Tracks the current recording with the mounting `mode` and returns the summary's figures.
   const compute = async (mode) => {

@@ -8,6 +8,7 @@
 // next file loads; an About panel with the version and the board.
 // Called by e2e.mjs / run-one.mjs with the harness: { check, assert, waitFor, context, server, pageErrors, OUT, TMP }.
 
+import { openPage } from './harness.mjs';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -38,13 +39,7 @@ function simCalibration() {
 
 export async function runStateChecks(h) {
   const { check, assert, waitFor, context, server, pageErrors, TMP } = h;
-  const page = await context.newPage();
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
-  });
-  await page.goto(server.url, { waitUntil: 'load' });
-  await page.waitForSelector('#source-kind', { timeout: 30000 });
+  const page = await openPage(h, '', '#source-kind');
 
   const importFile = async (file, samples) => {
     await page.click('#tab-live');

@@ -2,17 +2,15 @@
 // reproduction's runs, computed in the worker and drawn on canvas.
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
 
+import { openPage } from './harness.mjs';
 import { colouredPixels } from './browser.mjs';
 
 const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 
 export async function runThesisChecks(h) {
   const { check, assert, context, server, pageErrors } = h;
-  const page = await context.newPage();
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  const page = await openPage(h, '?tab=thesis', '#thesis-run');
   const path = await import('node:path');
-  await page.goto(`${server.url}?tab=thesis`, { waitUntil: 'load' });
-  await page.waitForSelector('#thesis-run', { timeout: 30000 });
 
   await check('Thesis 1: Run (quick look) draws the twelve figures 6.1-6.12 on canvas, each captioned and with its numbers', async () => {
     await page.selectOption('#thesis-passes', 'quick');

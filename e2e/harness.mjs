@@ -48,14 +48,28 @@ export async function openSuite(DIST, OUT) {
   const context = await browser.newContext({ viewport: { width: 1400, height: 1000 }, acceptDownloads: true });
   const page = await context.newPage();
   const pageErrors = [];
-  page.on('pageerror', (e) => pageErrors.push(String(e)));
-  page.on('console', (m) => {
-    // Failed loads are judged by their URL below (a missing favicon is fine).
-    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
-  });
+  watchErrors(page, pageErrors);
   page.on('response', (r) => {
     if (r.status() >= 400 && !/\/favicon\.ico$/.test(r.url())) pageErrors.push(`${r.status()} ${r.url()}`);
   });
   const shot = (name) => page.screenshot({ path: path.join(OUT, `${name}.png`), fullPage: true });
   return { server, browser, context, page, pageErrors, shot };
+}
+
+// Uncaught errors and console errors of `page` go to `pageErrors` (failed loads are judged by their URL).
+export function watchErrors(page, pageErrors) {
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  page.on('console', (m) => {
+    if (m.type() === 'error' && !/^Failed to load resource/.test(m.text())) pageErrors.push(m.text());
+  });
+}
+
+// An area's own page in the suite's context: errors watched, opened at `query` (e.g. '?tab=calibrate'),
+// ready when `selector` shows.
+export async function openPage(h, query, selector) {
+  const page = await h.context.newPage();
+  watchErrors(page, h.pageErrors);
+  await page.goto(`${h.server.url}${query}`, { waitUntil: 'load' });
+  await page.waitForSelector(selector, { timeout: 30000 });
+  return page;
 }
