@@ -98,8 +98,11 @@ export async function runCalibrateChecks(h) {
     assert(thesisRunning === 1, `the thesis box is not running while the improved one landed: ${await box(page, 'thesis').innerText()}`);
     // The result's own gaps, on every sample of the recording, with the same definition as the gauge.
     const row = box(page, 'improved').locator('tr', { hasText: 'gaps' });
-    const solvedGaps = num((await row.innerText()).split(/\s+/).pop());
+    const solvedGaps = num(await row.locator('td').nth(1).innerText());
     assert(Math.abs(solvedGaps - liveGaps) <= 1.0, `live gauge ${liveGaps} % gaps, solved result ${solvedGaps} %`);
+    // Quality figures read as in the Library: a label and a unit, never the file's key (issue 18 item 8).
+    const text = await box(page, 'improved').innerText();
+    assert(!/_pct|_ut\b|_ms\b/.test(text) && /gaps.*%/.test(text), `a raw quality key or a missing unit: ${text}`);
     return `improved landed after ${landed.improved.toFixed(1)} s, thesis still running; gaps live ${liveGaps} %, solved ${solvedGaps} %`;
   });
 

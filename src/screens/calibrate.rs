@@ -93,11 +93,11 @@ fn params_view(cal: &SensorCalibration, o: &Outcome, board: &str) -> impl IntoVi
         )
     };
     let units_note = crate::data_units::calibration_units_note(board, cal.kind);
-    let quality: Vec<(String, f64)> = cal
+    let quality: Vec<(String, String)> = cal
         .meta
         .quality
         .iter()
-        .map(|(k, v)| (k.clone(), *v))
+        .map(|(k, v)| super::quality_labels::row(k, *v))
         .collect();
     view! {
         <div class="params">
@@ -113,7 +113,7 @@ fn params_view(cal: &SensorCalibration, o: &Outcome, board: &str) -> impl IntoVi
                 <tr><td>"samples"</td><td>{cal.meta.samples}</td></tr>
                 <tr><td>"passes"</td><td>{o.passes}</td></tr>
                 {cal.delay.map(|d| view! { <tr><td>"lag behind the gyrometer"</td><td>{format!("{:.1} ms (+-{:.1} ms)", d.lag_s * 1e3, d.std_s * 1e3)}</td></tr> })}
-                {quality.into_iter().map(|(k, v)| view! { <tr><td>{k}</td><td>{format!("{v:.4}")}</td></tr> }).collect_view()}
+                {quality.into_iter().map(|(k, v)| view! { <tr><td>{k}</td><td>{v}</td></tr> }).collect_view()}
             </table>
             <p class="method-note">{cal.meta.method.clone()}</p>
             {units_note.map(|n| view! { <p class="method-note units-note">{n}</p> })}

@@ -71,16 +71,19 @@ pub fn number(v: f64) -> String {
     }
 }
 
+/// A quality figure (key without its "<sensor>." prefix) as a table row: its label, and its value with the unit
+/// ("spread_pct", 0.81 -> "spread of the field magnitude |m| (std / mean)", "0.8100 %").
+pub fn row(key: &str, v: f64) -> (String, String) {
+    let (l, unit) = label(key);
+    let value = format!("{} {unit}", number(v)).trim_end().to_string();
+    (l, value)
+}
+
 /// One stored quality entry ("magnetometer.spread_pct", 0.81) as a line:
 /// "magnetometer: spread of the field magnitude |m| (std / mean) 0.8100 %".
 pub fn line(stored_key: &str, v: f64) -> String {
     let (sensor, key) = stored_key.split_once('.').unwrap_or(("", stored_key));
-    let (l, unit) = label(key);
-    let value = if unit.is_empty() || unit.starts_with('(') {
-        format!("{} {unit}", number(v)).trim_end().to_string()
-    } else {
-        format!("{} {unit}", number(v))
-    };
+    let (l, value) = row(key, v);
     if sensor.is_empty() {
         format!("{l}: {value}")
     } else {
@@ -111,6 +114,13 @@ mod tests {
             "accelerometer: still poses used 12"
         );
         assert_eq!(label("residual_rms_mps2").1, "m/s^2");
+        assert_eq!(
+            row("noise_ut", 0.6009),
+            (
+                "noise per axis (from the ellipsoid fit)".to_string(),
+                "0.6009 uT".to_string()
+            )
+        );
         assert_eq!(
             label("acc_lag_std_ms").0,
             "accelerometer lag uncertainty (1 sigma)"
