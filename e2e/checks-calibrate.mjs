@@ -2,7 +2,7 @@
 // survives leaving the screen, honest side-by-side results.
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
 // Runs on a page of its own (the default simulated board: tumble with the thesis's distortions, 200 Hz).
-import { openPage } from './harness.mjs';
+import { openPage, fitsPhone } from './harness.mjs';
 
 const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 
@@ -204,15 +204,8 @@ export async function runCalibrateChecks(h) {
     // Issue 18 done-when 1: the result and the set to save say that the body frame's heading is a gauge.
     const gauge = await page.locator('#save-heading-gauge').innerText();
     assert(/accelerometer-first/.test(gauge) && /gauge/.test(gauge) && /0\.30 %/.test(gauge), gauge);
-    const wide = page.viewportSize();
-    await page.setViewportSize({ width: 390, height: 844 });
-    await page.waitForTimeout(300);
-    const fit = await page.evaluate(() => {
-      const r = document.querySelector('#save-heading-gauge').getBoundingClientRect();
-      return { right: r.right, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
-    });
-    await page.setViewportSize(wide);
-    assert(fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, `at 390 px: ${JSON.stringify(fit)}`);
+    const phone = await fitsPhone(page, '#save-heading-gauge');
+    assert(phone.ok, `at 390 px: ${JSON.stringify(phone.fit)}`);
     await page.click('#step-mag');
     return `${count.slice(0, 60)}...; ${frame.slice(0, 160)}`;
   });

@@ -8,7 +8,7 @@
 // next file loads; an About panel with the version and the board.
 // Called by e2e.mjs / run-one.mjs with the harness: { check, assert, waitFor, context, server, pageErrors, OUT, TMP }.
 
-import { openPage } from './harness.mjs';
+import { openPage, fitsPhone } from './harness.mjs';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -168,20 +168,13 @@ export async function runStateChecks(h) {
     await page.uncheck('#position-apply-cal');
     assert(!(await page.locator('#position-heading-gauge').count()), 'the note stayed on raw data');
     await page.check('#position-apply-cal');
-    const wide = page.viewportSize();
-    await page.setViewportSize({ width: 390, height: 844 });
-    await page.waitForTimeout(300);
-    const fit = await page.evaluate(() => {
-      const r = document.querySelector('#position-heading-gauge').getBoundingClientRect();
-      return { right: r.right, height: r.height, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
-    });
-    await page.setViewportSize(wide);
-    assert(fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, `at 390 px: ${JSON.stringify(fit)}`);
+    const phone = await fitsPhone(page, '#position-heading-gauge');
+    assert(phone.ok, `at 390 px: ${JSON.stringify(phone.fit)}`);
     // Back to "sim desk" for the checks that follow.
     await page.click('#tab-library');
     await pick('sim desk');
     await page.click('#tab-position');
-    return `"${note}"; 390 px: ${Math.round(fit.height)} px tall, within ${fit.inner} px`;
+    return `"${note}"; 390 px: ${Math.round(phone.fit.height)} px tall, within ${phone.fit.inner} px`;
   });
 
   await check('State 2: a PyShoe trial with the simulated-board calibration selected scores as raw (PyShoe ARMSE 0.031 m) and says why', async () => {
@@ -322,15 +315,8 @@ export async function runStateChecks(h) {
     await waitFor(async () => !(await page.locator('#position-progress').count()), 90000, 'the track');
     const xyz = (await page.locator('#position-xyz').getAttribute('aria-label')) || '';
     assert(/not m: raw counts read as m\/s\^2/.test(xyz), `position plot: ${xyz.slice(0, 120)}`);
-    const wide = page.viewportSize();
-    await page.setViewportSize({ width: 390, height: 844 });
-    await page.waitForTimeout(300);
-    const fit = await page.evaluate(() => {
-      const r = document.querySelector('#position-units').getBoundingClientRect();
-      return { right: r.right, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
-    });
-    await page.setViewportSize(wide);
-    assert(fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, `at 390 px: ${JSON.stringify(fit)}`);
+    const phone = await fitsPhone(page, '#position-units');
+    assert(phone.ok, `at 390 px: ${JSON.stringify(phone.fit)}`);
     // Calibrate: the pose ticks, the result's T and bias, the before/after plot.
     await page.click('#tab-calibrate');
     await page.click('#step-acc');

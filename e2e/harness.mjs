@@ -73,3 +73,17 @@ export async function openPage(h, query, selector) {
   await page.waitForSelector(selector, { timeout: 30000 });
   return page;
 }
+
+// Whether `selector` fits a 390x844 phone viewport (its right edge inside, no horizontal scroll); the viewport
+// is put back afterwards. Returns the measurement for the assertion's message.
+export async function fitsPhone(page, selector) {
+  const wide = page.viewportSize();
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.waitForTimeout(300);
+  const fit = await page.evaluate((sel) => {
+    const r = document.querySelector(sel).getBoundingClientRect();
+    return { right: r.right, height: r.height, scroll: document.documentElement.scrollWidth, inner: window.innerWidth };
+  }, selector);
+  await page.setViewportSize(wide);
+  return { ok: fit.right <= fit.inner + 0.5 && fit.scroll <= fit.inner, fit };
+}
