@@ -3,6 +3,7 @@
 
 pub mod gyro_stamp;
 pub mod import;
+pub mod provenance;
 pub mod recording;
 pub mod recording_csv;
 pub mod truth;

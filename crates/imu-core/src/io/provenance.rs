@@ -1,0 +1,205 @@
+//! Where a recording came from, as its file says, and what that source declares about its gyro samples
+//! (`io::gyro_stamp::GyroStamp`).
+//!
+//! Another tool's file (x-io, PyShoe, imucal, ...) is its own source, and its format declares the convention
+//! (`Format::gyro_stamp`). imu-lab's own recording CSV carries recordings of several sources (the simulated
+//! board, the firmware board, or another tool's file re-exported), so its convention is the one of the source
+//! its `# source:` comment line names (docs/recording-format.md), not the format's: the simulated board follows
+//! the thesis's Eq. 6.1 (gyr(k) = Omega(k) / dt, an interval mean), the firmware board reads its MPU-9250's
+//! output registers (point samples of the low-passed rate). A file that names no source declares nothing
+//! (`None`: `TrackOptions::gyro_stamp`'s fallback, the interval mean). Plain text in, no panic on any bytes.
+
+use crate::io::gyro_stamp::GyroStamp;
+use crate::io::import::imu_tk::ImuTkSensor;
+use crate::io::import::Format;
+
+/// How the simulated board's names start ("simulated board (thesis's sensor errors, 6.3)", "simulated board
+/// (ideal sensors)"): the thesis's simulation, whose gyro samples are Eq. 6.1 interval means.
+pub const SIMULATED_BOARD: &str = "simulated board";
+
+/// How the firmware board's names start (the TM4C123 with the CJMCU-10DOF: MPU-9250, AK8963, BMP280), before
+/// its firmware version, sensors and AK8963 ASA values; also the name of a calibration made before boards
+/// were identified.
+pub const FIRMWARE_BOARD: &str = "TM4C123 + CJMCU-10DOF";
+
+/// How the name of the firmware board on Web Serial starts before its config frame arrived.
+pub const SERIAL_BOARD: &str = "board on Web Serial";
+
+/// The formats whose files are their own source (all but imu-lab's own CSV).
+const TOOL_FORMATS: [Format; 9] = [
+    Format::ImucalAnnotated,
+    Format::ImucalFerraris,
+    Format::XioCalInertialAndMag,
+    Format::XioNgimu,
+    Format::PyShoe,
+    Format::ImuTk(ImuTkSensor::Accelerometer),
+    Format::ImuTk(ImuTkSensor::Gyrometer),
+    Format::ImuTk(ImuTkSensor::Magnetometer),
+    Format::MotionCal,
+];
+
+/// The source name of a file of `format` that says nothing more: "x-io NGIMU file".
+pub fn file_source(format: Format) -> String {
+    format!("{} file", format.name())
+}
+
+/// The `# source: ...` line among the comment lines that open a recording CSV (in its first 4096 bytes), if
+/// any.
+pub fn stated_source(bytes: &[u8]) -> Option<String> {
+    let b = &bytes[..bytes.len().min(4096)];
+    let text = std::str::from_utf8(b).ok().or_else(|| {
+        // A cut through a multi-byte character: read up to the last whole one.
+        (1..4).find_map(|k| std::str::from_utf8(&b[..b.len().saturating_sub(k)]).ok())
+    })?;
+    text.trim_start_matches('\u{feff}')
+        .lines()
+        .take_while(|l| l.trim_start().starts_with('#') || l.trim().is_empty())
+        .find_map(|l| {
+            let l = l.trim_start().trim_start_matches('#').trim();
+            l.strip_prefix("source:").map(|s| s.trim().to_string())
+        })
+        .filter(|s| !s.is_empty())
+}
+
+/// The gyro sample convention of data from `source` (a board name or a `file_source` name), with the
+/// physical reason; `None` when the source is unknown or declares nothing.
+pub fn source_gyro_stamp_reason(source: &str) -> Option<(GyroStamp, &'static str)> {
+    let s = source.trim();
+    if s.starts_with(SIMULATED_BOARD) {
+        return Some((
+            GyroStamp::IntervalMean,
+            "the simulated board follows the thesis's Eq. 6.1 (gyr(k) = Omega(k) / dt): each gyro sample is \
+             the mean rate over the interval ending at its time stamp",
+        ));
+    }
+    if s.starts_with(FIRMWARE_BOARD) || s.starts_with(SERIAL_BOARD) {
+        return Some((
+            GyroStamp::Instant,
+            "the firmware board reads its MPU-9250's output registers at each sample: the value of its \
+             digital low-pass filter at that tick (a point sample of the filtered rate; the filter's delay \
+             is a lag, not an average over the interval)",
+        ));
+    }
+    TOOL_FORMATS
+        .into_iter()
+        .find(|f| s == file_source(*f))
+        .and_then(Format::gyro_stamp_reason)
+}
+
+/// `source_gyro_stamp_reason` without the reason.
+pub fn source_gyro_stamp(source: &str) -> Option<GyroStamp> {
+    source_gyro_stamp_reason(source).map(|(s, _)| s)
+}
+
+/// The gyro sample convention a file of `format` with contents `bytes` declares, with the reason: its
+/// format's (`Format::gyro_stamp_reason`), except for imu-lab's own CSV, whose `# source:` line says which
+/// source it holds (`source_gyro_stamp_reason`; none: `None`).
+pub fn declared_gyro_stamp_reason(
+    format: Format,
+    bytes: &[u8],
+) -> Option<(GyroStamp, &'static str)> {
+    match format {
+        Format::Canonical => stated_source(bytes).and_then(|s| source_gyro_stamp_reason(&s)),
+        other => other.gyro_stamp_reason(),
+    }
+}
+
+/// `declared_gyro_stamp_reason` without the reason.
+pub fn declared_gyro_stamp(format: Format, bytes: &[u8]) -> Option<GyroStamp> {
+    declared_gyro_stamp_reason(format, bytes).map(|(s, _)| s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_source_declares_its_convention() {
+        let sim = "simulated board (thesis's sensor errors, 6.3)";
+        let fw = "TM4C123 + CJMCU-10DOF, firmware 0.1.0, MPU-9250+AK8963+BMP280, ASA 176/177/165";
+        assert_eq!(source_gyro_stamp(sim), Some(GyroStamp::IntervalMean));
+        assert_eq!(
+            source_gyro_stamp("simulated board (ideal sensors)"),
+            Some(GyroStamp::IntervalMean)
+        );
+        assert_eq!(source_gyro_stamp(fw), Some(GyroStamp::Instant));
+        assert_eq!(source_gyro_stamp(FIRMWARE_BOARD), Some(GyroStamp::Instant));
+        assert_eq!(
+            source_gyro_stamp("board on Web Serial (not identified yet: no config frame)"),
+            Some(GyroStamp::Instant)
+        );
+        assert_eq!(
+            source_gyro_stamp("x-io NGIMU file"),
+            Some(GyroStamp::Instant)
+        );
+        assert_eq!(
+            source_gyro_stamp("x-io CalInertialAndMag file"),
+            Some(GyroStamp::Instant)
+        );
+        assert_eq!(
+            source_gyro_stamp("PyShoe trial file"),
+            Some(GyroStamp::IntervalMean)
+        );
+        // Calibration loggers of whatever sensor, an imu-lab CSV that named no board, anything else: unknown.
+        for unknown in [
+            "imucal annotated session file",
+            "MotionCal Raw: log file",
+            "imu_tk four-column file",
+            "imu-lab recording CSV file",
+            "my phone",
+            "",
+        ] {
+            assert_eq!(source_gyro_stamp(unknown), None, "{unknown}");
+        }
+    }
+
+    #[test]
+    fn an_imu_lab_csv_declares_its_stated_sources_convention_not_its_formats() {
+        let csv = |source: &str| {
+            format!(
+                "\u{feff}# imu-lab recording\n# source: {source}\n# rate: 200 Hz\nt_s,gyr_x\n0,0\n"
+            )
+        };
+        let sim = csv("simulated board (thesis's sensor errors, 6.3)");
+        assert_eq!(
+            declared_gyro_stamp(Format::Canonical, sim.as_bytes()),
+            Some(GyroStamp::IntervalMean)
+        );
+        let fw = csv("TM4C123 + CJMCU-10DOF, firmware 0.1.0, MPU-9250+AK8963+BMP280, ASA 1/2/3");
+        assert_eq!(
+            declared_gyro_stamp(Format::Canonical, fw.as_bytes()),
+            Some(GyroStamp::Instant)
+        );
+        // An x-io walk exported again from the page: x-io's convention.
+        let xio = csv("x-io NGIMU file");
+        assert_eq!(
+            declared_gyro_stamp(Format::Canonical, xio.as_bytes()),
+            Some(GyroStamp::Instant)
+        );
+        // No source line (imu-lab simulate, convert, decode): nothing declared.
+        assert_eq!(
+            declared_gyro_stamp(Format::Canonical, b"t_s,gyr_x\n0,0\n"),
+            None
+        );
+        // A source line after the header is data, not provenance.
+        assert_eq!(stated_source(b"t_s,acc_x\n# source: x\n"), None);
+        // Other formats declare their own, whatever the bytes.
+        assert_eq!(
+            declared_gyro_stamp(Format::PyShoe, b""),
+            Some(GyroStamp::IntervalMean)
+        );
+        assert_eq!(
+            declared_gyro_stamp(Format::XioNgimu, b"\xff\xfe"),
+            Some(GyroStamp::Instant)
+        );
+        assert_eq!(declared_gyro_stamp(Format::MotionCal, b"Raw:1"), None);
+        // Garbage, a cut multi-byte character, an empty file: no panic, nothing stated.
+        assert_eq!(stated_source(b""), None);
+        assert_eq!(stated_source(b"\xff\xfe\x00"), None);
+        // "#\n" then 16-byte lines: the 4096-byte window ends inside an e-acute.
+        let cut = format!("#\n{}", "# source: caf\u{e9}\n".repeat(300));
+        assert!(std::str::from_utf8(&cut.as_bytes()[..4096]).is_err());
+        assert_eq!(stated_source(cut.as_bytes()).as_deref(), Some("caf\u{e9}"));
+        assert_eq!(stated_source(b"# source:   \nt_s\n"), None);
+    }
+}
