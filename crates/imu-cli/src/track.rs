@@ -3,11 +3,15 @@
 //! or the thesis pipeline, with a summary line and the drift budget. `--level-floor M` sets (0: off) the
 //! level-floor height resets of the foot mode. Prints the stances detected and the detector threshold the
 //! recording chose, with the reason (`--threshold` overrides it); the track is smoothed forward-backward
-//! (RTS) unless `--forward-only`.
+//! (RTS) unless `--forward-only`. The gyro samples are read as the recording's source declares them
+//! (`io::provenance::declared_gyro_stamp`: x-io and the firmware board point samples, PyShoe and the
+//! simulated board interval means; an imu-lab CSV by its `# source:` line), unless `--gyro-stamp` says.
 
 use clap::Args as ClapArgs;
 use imu_core::calibration::calibration_file::from_json;
+use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::io::import::import_any;
+use imu_core::io::provenance::declared_gyro_stamp_reason;
 use imu_core::math::quadrature::Rule;
 use imu_core::navigation::level_floor::LevelFloorOptions;
 use imu_core::navigation::position::{track, track_csv, TrackMethod, TrackOptions};
@@ -59,6 +63,30 @@ pub struct Args {
     /// height are put back on its floor; 0 turns them off (for ramps, or anything not walked indoors).
     #[arg(long, allow_negative_numbers = true)]
     pub level_floor: Option<f64>,
+    /// What a gyro sample stands for, an override: instant (the rate at its time stamp) or interval-mean
+    /// (the mean rate over the interval ending there); default: as the recording's source declares it.
+    #[arg(long)]
+    pub gyro_stamp: Option<String>,
+}
+
+/// `--gyro-stamp`'s value.
+fn parse_gyro_stamp(s: &str) -> Result<GyroStamp, String> {
+    match s.trim().to_ascii_lowercase().replace('_', "-").as_str() {
+        "instant" => Ok(GyroStamp::Instant),
+        "interval-mean" => Ok(GyroStamp::IntervalMean),
+        _ => Err(format!(
+            "--gyro-stamp {s}: say instant (the rate at each time stamp) or interval-mean (the mean rate over the interval ending there)"
+        )),
+    }
+}
+
+/// The sentence saying how the gyro samples were read and why.
+fn gyro_stamp_line(stamp: GyroStamp, why: &str) -> String {
+    let read = match stamp {
+        GyroStamp::Instant => "point samples (the trapezoid between samples)",
+        GyroStamp::IntervalMean => "interval means (each the step's rate as it is)",
+    };
+    format!("gyro samples read as {read}: {why}")
 }
 
 /// The options the arguments ask for.
@@ -89,6 +117,11 @@ pub fn options(args: &Args) -> Result<TrackOptions, String> {
         RotationForm::SmallAngle
     };
     o.magnetometer = args.magnetometer;
+    o.gyro_stamp = args
+        .gyro_stamp
+        .as_deref()
+        .map(parse_gyro_stamp)
+        .transpose()?;
     if let Some(step) = args.level_floor {
         if step.is_nan() || step < 0.0 {
             return Err(format!(
@@ -108,6 +141,18 @@ pub fn run(args: Args) -> Result<(), String> {
     let bytes = std::fs::read(&args.input)
         .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?;
     let imported = import_any(&args.input.to_string_lossy(), &bytes).map_err(|e| e.to_string())?;
+    let declared = declared_gyro_stamp_reason(imported.format, &bytes);
+    let stamp_line = match (opts.gyro_stamp, declared) {
+        (Some(s), _) => gyro_stamp_line(s, "given by --gyro-stamp (override)"),
+        (None, Some((s, why))) => {
+            gyro_stamp_line(s, &format!("the source declares them so ({why})"))
+        }
+        (None, None) => gyro_stamp_line(
+            GyroStamp::IntervalMean,
+            "the source does not say (no declaration: the filter's fallback)",
+        ),
+    };
+    let opts = opts.declared_by(declared.map(|(s, _)| s));
     let cal = match &args.cal {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -127,6 +172,7 @@ pub fn run(args: Args) -> Result<(), String> {
         imported.format.name(),
         args.out.display()
     );
+    println!("{stamp_line}");
     if let Some(note) = t.summary.heading_note() {
         println!("{note}");
     }

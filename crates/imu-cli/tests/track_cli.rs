@@ -166,3 +166,91 @@ fn stances_and_threshold_are_printed_and_can_be_overridden() {
     assert!(over.contains("zupt (forward only)"), "{over}");
     assert!(stances(&over) < n, "{over}");
 }
+
+/// The gyro samples are read as the recording's source declares them (issue 19): x-io's NGIMU point
+/// samples close the short walk to 29 mm (`benches/position.rs`, `examples/gyro_stamp`), read as interval
+/// means (the filter's fallback, and what `--gyro-stamp interval-mean` asks for) it ends 48 mm off. The
+/// same samples in imu-lab's own CSV take the convention of the source its `# source:` line names, not of
+/// the format: x-io's or the firmware board's point samples, the simulated board's Eq. 6.1 interval means,
+/// and no line declares nothing.
+#[test]
+fn the_gyro_samples_are_read_as_the_source_declares() {
+    let run = |file: &std::path::Path, extra: &[&str], name: &str| {
+        let out = tmp(name);
+        let o = bin()
+            .arg("track")
+            .arg(file)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (x, y, z) = last_position(&std::fs::read_to_string(&out).unwrap());
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        ((x * x + y * y + z * z).sqrt(), stdout)
+    };
+    let walk = fixture("xio-gait/short_walk.csv");
+    let (declared, stdout) = run(&walk, &[], "declared.csv");
+    println!("{stdout}");
+    assert!((declared - 0.0287).abs() < 0.001, "{declared} m: {stdout}");
+    assert!(
+        stdout.contains("gyro samples read as point samples")
+            && stdout.contains("the source declares them so (x-io's IMUs"),
+        "{stdout}"
+    );
+    let (means, stdout) = run(&walk, &["--gyro-stamp", "interval-mean"], "means.csv");
+    assert!((means - 0.0479).abs() < 0.001, "{means} m: {stdout}");
+    assert!(
+        stdout.contains("read as interval means") && stdout.contains("--gyro-stamp (override)"),
+        "{stdout}"
+    );
+    let (ok, _, err) = common::run([
+        "track".as_ref(),
+        walk.as_os_str(),
+        "--gyro-stamp".as_ref(),
+        "midpoint".as_ref(),
+        "--out".as_ref(),
+        tmp("bad-stamp.csv").as_os_str(),
+    ]);
+    assert!(
+        !ok && err.contains("say instant") && err.contains("interval-mean"),
+        "{err}"
+    );
+
+    // The walk in imu-lab's CSV, with no source line, then naming three sources.
+    let canonical = tmp("walk-canonical.csv");
+    let (ok, _, err) = common::run([
+        "convert".as_ref(),
+        walk.as_os_str(),
+        "--out".as_ref(),
+        canonical.as_os_str(),
+    ]);
+    assert!(ok, "{err}");
+    let body = std::fs::read_to_string(&canonical).unwrap();
+    let (none, stdout) = run(&canonical, &[], "canonical.csv");
+    assert!((none - means).abs() < 1e-9, "{none} m vs {means} m");
+    assert!(stdout.contains("the source does not say"), "{stdout}");
+    for (source, expected, read_as) in [
+        ("x-io NGIMU file", declared, "point samples"),
+        (
+            "TM4C123 + CJMCU-10DOF, firmware 0.1.0, MPU-9250+AK8963+BMP280, ASA 176/177/165",
+            declared,
+            "point samples",
+        ),
+        (
+            "simulated board (thesis's sensor errors, 6.3)",
+            means,
+            "interval means",
+        ),
+    ] {
+        let file = tmp("walk-stated.csv");
+        std::fs::write(&file, format!("# source: {source}\n{body}")).unwrap();
+        let (gap, stdout) = run(&file, &[], "stated.csv");
+        assert!(
+            (gap - expected).abs() < 1e-9,
+            "{source}: {gap} m vs {expected} m"
+        );
+        assert!(stdout.contains(read_as), "{source}: {stdout}");
+    }
+}
