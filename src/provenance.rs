@@ -8,14 +8,16 @@
 //! it; either way every result says "raw" or "calibrated with NAME (date)". Plain data, tested natively.
 
 use imu_core::calibration::CalibrationSet;
+use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::io::import::Format;
+use imu_core::io::provenance as core_provenance;
 use imu_wire::config::Config;
 
 use crate::source::Distortion;
 
 /// The board name of a calibration made before boards were identified (the Calibrate screen's old default):
 /// it names a kind of board, so it is taken to belong to any firmware board.
-pub const GENERIC_BOARD: &str = "TM4C123 + CJMCU-10DOF";
+pub const GENERIC_BOARD: &str = core_provenance::FIRMWARE_BOARD;
 
 /// The simulated board with `distortion`: ideal sensors and the thesis's sensor errors are two boards.
 pub fn simulated_board(distortion: Distortion) -> String {
@@ -29,7 +31,15 @@ pub fn simulated_board(distortion: Distortion) -> String {
 /// the simulated board follows the thesis's Eq. 6.1 (gyr(k) = Omega(k) / dt); a real sensor reads the rate at its
 /// sample instant. The lag estimate needs to know (`sensor_delay::GyroStamp`), or it reads half a sample off.
 pub fn gyro_interval_mean(board: &str) -> bool {
-    board.starts_with("simulated board")
+    board.starts_with(core_provenance::SIMULATED_BOARD)
+}
+
+/// What a gyro sample of data from `board` stands for, as its source declares it
+/// (`imu_core::io::provenance::source_gyro_stamp`): the simulated board's Eq. 6.1 interval means, the firmware
+/// board's point samples (MPU-9250 output registers), an imported file's format's convention (x-io point
+/// samples, PyShoe interval means); `None` for a source that does not say (the filter's fallback then).
+pub fn gyro_stamp(board: &str) -> Option<GyroStamp> {
+    core_provenance::source_gyro_stamp(board)
 }
 
 /// A firmware board as its config frame identifies it: firmware version, sensors that answered and the
@@ -66,27 +76,11 @@ pub fn file_source(format: Format, bytes: &[u8]) -> String {
             return s;
         }
     }
-    format!("{} file", format.name())
+    core_provenance::file_source(format)
 }
 
 /// The `# source: ...` line among the comment lines that open a recording CSV, if any.
-pub fn stated_source(bytes: &[u8]) -> Option<String> {
-    let text = std::str::from_utf8(bytes.get(..bytes.len().min(4096))?)
-        .ok()
-        .or_else(|| {
-            // A cut through a multi-byte character: read up to the last whole one.
-            let b = &bytes[..bytes.len().min(4096)];
-            (1..4).find_map(|k| std::str::from_utf8(&b[..b.len().saturating_sub(k)]).ok())
-        })?;
-    text.trim_start_matches('\u{feff}')
-        .lines()
-        .take_while(|l| l.trim_start().starts_with('#') || l.trim().is_empty())
-        .find_map(|l| {
-            let l = l.trim_start().trim_start_matches('#').trim();
-            l.strip_prefix("source:").map(|s| s.trim().to_string())
-        })
-        .filter(|s| !s.is_empty())
-}
+pub use core_provenance::stated_source;
 
 /// Whether a calibration made on `cal_board` belongs to data from `data_board`.
 pub fn same_board(cal_board: &str, data_board: &str) -> bool {
@@ -279,5 +273,42 @@ mod tests {
         );
         // A source line after the header is data, not provenance.
         assert_eq!(stated_source(b"t_s,acc_x\n# source: x\n"), None);
+    }
+
+    /// Every board name the page gives data declares the gyro convention of its source: the simulated
+    /// board Eq. 6.1 interval means, the firmware board (identified or not yet) point samples, an imported
+    /// file its format's, an imu-lab CSV its source line's; nothing known, nothing declared.
+    #[test]
+    fn every_board_the_page_names_declares_its_gyro_convention() {
+        for d in [Distortion::Thesis, Distortion::None] {
+            let b = simulated_board(d);
+            assert_eq!(gyro_stamp(&b), Some(GyroStamp::IntervalMean), "{b}");
+            assert!(gyro_interval_mean(&b));
+        }
+        let fw = serial_board(&Config::default());
+        assert_eq!(gyro_stamp(&fw), Some(GyroStamp::Instant), "{fw}");
+        assert_eq!(gyro_stamp(SERIAL_UNIDENTIFIED), Some(GyroStamp::Instant));
+        assert!(!gyro_interval_mean(&fw));
+        let walk = b"Time (s),Gyroscope X (deg/s)\n";
+        for (format, stamp) in [
+            (Format::XioNgimu, Some(GyroStamp::Instant)),
+            (Format::XioCalInertialAndMag, Some(GyroStamp::Instant)),
+            (Format::PyShoe, Some(GyroStamp::IntervalMean)),
+            (Format::ImucalAnnotated, None),
+            (Format::MotionCal, None),
+            (Format::Canonical, None),
+        ] {
+            let b = file_source(format, walk);
+            assert_eq!(gyro_stamp(&b), stamp, "{b}");
+            assert_eq!(
+                gyro_stamp(&b),
+                format.gyro_stamp().filter(|_| format != Format::Canonical)
+            );
+        }
+        // An exported simulated-board recording is the simulated board's, though its format says points.
+        let csv = b"# source: simulated board (ideal sensors)\nt_s,gyr_x\n0,0\n";
+        let b = file_source(Format::Canonical, csv);
+        assert_eq!(gyro_stamp(&b), Some(GyroStamp::IntervalMean));
+        assert_eq!(Format::Canonical.gyro_stamp(), Some(GyroStamp::Instant));
     }
 }

@@ -103,10 +103,12 @@ pub fn PositionScreen() -> impl IntoView {
                 hand
             }
         };
+        // The gyro samples are read as the recording's source declares them (`provenance::gyro_stamp`).
+        let board = state.recording_board.get_untracked();
         let track = measured("imu-lab:job-build", || {
             state
                 .recording
-                .with_value(|rec| track_job(rec, cal, method, hand_held, threshold))
+                .with_value(|rec| track_job(rec, cal, method, hand_held, threshold, &board))
         });
         let track = match track {
             Ok(j) => j,

@@ -99,13 +99,17 @@ pub fn parse_threshold(text: &str) -> Result<Option<f64>, String> {
 
 /// The worker job tracking `rec` with `method`; the calibration (if any) is applied by the worker first.
 /// `hand_held`: the board is pushed by hand on a table (else it is foot-mounted). `threshold`: the stance
-/// detector's gamma (an override; `None` chooses it from the recording).
+/// detector's gamma (an override; `None` chooses it from the recording). `board`: where the recording
+/// came from (`AppState::recording_board`), whose declared gyro sample convention the filter reads
+/// (`provenance::gyro_stamp`: x-io and the firmware board point samples, PyShoe and the simulated board
+/// interval means; a source that does not say, the filter's fallback).
 pub fn track_job(
     rec: &Recording,
     calibration: Option<CalibrationSet>,
     method: TrackMethod,
     hand_held: bool,
     threshold: Option<f64>,
+    board: &str,
 ) -> Result<Job, String> {
     if rec.is_empty() {
         return Err(EMPTY.into());
@@ -119,6 +123,7 @@ pub fn track_job(
     if threshold.is_some() {
         options.threshold = threshold;
     }
+    let options = options.declared_by(crate::provenance::gyro_stamp(board));
     Ok(Job::Track {
         recording: RecordingData::from(rec),
         calibration,
@@ -211,6 +216,9 @@ mod tests {
     use crate::worker::run_job;
     use imu_core::simulation::{simulate, Scenario, SimConfig};
 
+    /// The board the simulated pushes come from.
+    const SIM: &str = "simulated board (ideal sensors)";
+
     /// Still, one 0.5 m push along a table, still again (noise-free simulation, 200 Hz).
     fn push() -> Recording {
         simulate(&SimConfig {
@@ -228,7 +236,7 @@ mod tests {
     fn a_track_job_round_trips_through_the_worker_code() {
         let rec = push();
         for algo in [Algo::Zupt, Algo::Thesis] {
-            let job = track_job(&rec, None, algo.track_method().unwrap(), true, None).unwrap();
+            let job = track_job(&rec, None, algo.track_method().unwrap(), true, None, SIM).unwrap();
             let Job::Track { options, .. } = &job else {
                 panic!("{job:?}")
             };
@@ -276,7 +284,7 @@ mod tests {
         }
         let rec = push();
         let run_as = |hand_held: bool, threshold: Option<f64>| {
-            let job = track_job(&rec, None, TrackMethod::Zupt, hand_held, threshold).unwrap();
+            let job = track_job(&rec, None, TrackMethod::Zupt, hand_held, threshold, SIM).unwrap();
             track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
         };
         let run = |threshold: Option<f64>| run_as(false, threshold);
@@ -321,7 +329,15 @@ mod tests {
 
     #[test]
     fn empty_recordings_and_wrong_answers_are_sentences() {
-        let e = track_job(&Recording::default(), None, TrackMethod::Zupt, true, None).unwrap_err();
+        let e = track_job(
+            &Recording::default(),
+            None,
+            TrackMethod::Zupt,
+            true,
+            None,
+            SIM,
+        )
+        .unwrap_err();
         assert!(e.contains("recording is empty"), "{e}");
         assert!(plain_result(&Recording::default(), None).is_err());
         let e = track_result(JobResult::Pong { echo: "x".into() }).unwrap_err();
@@ -354,5 +370,59 @@ mod tests {
         assert_eq!(Algo::parse(Algo::Thesis.as_str()), Algo::Thesis);
         assert_eq!(Algo::parse("anything"), Algo::Zupt);
         assert_eq!(Algo::Plain.track_method(), None);
+    }
+
+    /// The Position screen's track reads the gyro samples as the recording's source declares them: x-io's
+    /// short walk, imported ("x-io NGIMU file"), as point samples ends 29 mm from its start (the bench's and
+    /// `imu-lab track`'s figure), 48 mm as interval means (a source that does not say); a PyShoe trial's
+    /// track is what it was, its declaration being the fallback; the simulated board's job says interval
+    /// means, the firmware board's point samples.
+    #[test]
+    fn the_track_job_reads_the_gyro_as_the_recordings_source_declares() {
+        use imu_core::io::gyro_stamp::GyroStamp;
+        use imu_core::io::import::import_any;
+        let fixture = |rel: &str| {
+            let path = format!("{}/tests/fixtures/{rel}", env!("CARGO_MANIFEST_DIR"));
+            let bytes = std::fs::read(&path).unwrap();
+            let imported = import_any(&path, &bytes).unwrap();
+            let board = crate::provenance::file_source(imported.format, &bytes);
+            (imported.recording, board)
+        };
+        let stamp = |job: &Job| match job {
+            Job::Track { options, .. } => options.gyro_stamp,
+            other => panic!("{other:?}"),
+        };
+        let gap = |job: Job| {
+            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap())
+                .unwrap()
+                .end_to_start_m
+        };
+        let (walk, board) = fixture("xio-gait/short_walk.csv");
+        assert_eq!(board, "x-io NGIMU file");
+        let job = track_job(&walk, None, TrackMethod::Zupt, false, None, &board).unwrap();
+        assert_eq!(stamp(&job), Some(GyroStamp::Instant));
+        let declared = gap(job);
+        let job = track_job(&walk, None, TrackMethod::Zupt, false, None, "my phone").unwrap();
+        assert_eq!(stamp(&job), None);
+        let untold = gap(job);
+        assert!((declared - 0.0287).abs() < 0.001, "declared: {declared} m");
+        assert!((untold - 0.0479).abs() < 0.001, "untold: {untold} m");
+
+        let (trial, board) = fixture("pyshoe-vicon/2017-11-22-11-48-35.csv");
+        let job = track_job(&trial, None, TrackMethod::Zupt, false, None, &board).unwrap();
+        assert_eq!(stamp(&job), Some(GyroStamp::IntervalMean));
+        let untold = track_job(&trial, None, TrackMethod::Zupt, false, None, "").unwrap();
+        let (a, b) = (
+            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap(),
+            track_result(run_job(untold, &mut |_: f64, _: &str| true).unwrap()).unwrap(),
+        );
+        assert_eq!(a.position_m, b.position_m, "PyShoe's track moved");
+
+        let rec = push();
+        let sim = track_job(&rec, None, TrackMethod::Zupt, true, None, SIM).unwrap();
+        assert_eq!(stamp(&sim), Some(GyroStamp::IntervalMean));
+        let fw = crate::provenance::serial_board(&imu_wire::config::Config::default());
+        let fw = track_job(&rec, None, TrackMethod::Zupt, true, None, &fw).unwrap();
+        assert_eq!(stamp(&fw), Some(GyroStamp::Instant));
     }
 }
