@@ -67,6 +67,11 @@ pub struct Args {
     /// (the mean rate over the interval ending there); default: as the recording's source declares it.
     #[arg(long)]
     pub gyro_stamp: Option<String>,
+    /// Heuristic drift elimination (Borenstein 2009): straight strides within 10 deg of a building axis
+    /// (set by the first straight stretch, and every 90 deg from it) pull heading onto it. Only for walks
+    /// along corridors: it bends a walk that is not along dominant directions.
+    #[arg(long)]
+    pub drift_elimination: bool,
 }
 
 /// `--gyro-stamp`'s value.
@@ -117,6 +122,7 @@ pub fn options(args: &Args) -> Result<TrackOptions, String> {
         RotationForm::SmallAngle
     };
     o.magnetometer = args.magnetometer;
+    o.drift_elimination = args.drift_elimination.then(Default::default);
     o.gyro_stamp = args
         .gyro_stamp
         .as_deref()

@@ -45,6 +45,63 @@ fn zupt_on_the_xio_straight_line() {
     assert!(z.abs() < 0.5, "height {z}");
 }
 
+/// `--drift-elimination` on the same corridor walk: the summary counts the building-axis heading updates,
+/// the heading note says what heading is held to, and the track bends less: its largest lateral distance
+/// from the chord between its ends is smaller than without.
+#[test]
+fn drift_elimination_on_the_xio_straight_line() {
+    let mut bends = Vec::new();
+    for (flag, name) in [
+        (None, "plain.csv"),
+        (Some("--drift-elimination"), "hde.csv"),
+    ] {
+        let out = tmp(name);
+        let mut cmd = bin();
+        cmd.arg("track")
+            .arg(fixture("xio-gait/straightLine_CalInertialAndMag.csv"))
+            .arg("--out")
+            .arg(&out);
+        if let Some(f) = flag {
+            cmd.arg(f);
+        }
+        let o = cmd.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        println!("{stdout}");
+        if flag.is_some() {
+            assert!(stdout.contains("building-axis heading updates"), "{stdout}");
+            assert!(
+                stdout.contains("held to the first straight stretch"),
+                "{stdout}"
+            );
+        } else {
+            assert!(!stdout.contains("building-axis"), "{stdout}");
+        }
+        let xy: Vec<(f64, f64)> = std::fs::read_to_string(&out)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<f64> = l.split(',').take(3).map(|v| v.parse().unwrap()).collect();
+                (f[1], f[2])
+            })
+            .collect();
+        let (a, b) = (xy[0], xy[xy.len() - 1]);
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let (ux, uy) = ((b.0 - a.0) / len, (b.1 - a.1) / len);
+        let bend = xy
+            .iter()
+            .map(|p| ((p.0 - a.0) * uy - (p.1 - a.1) * ux).abs())
+            .fold(0.0, f64::max);
+        bends.push(bend);
+    }
+    println!(
+        "largest lateral distance from the chord: {:.3} m without, {:.3} m with",
+        bends[0], bends[1]
+    );
+    assert!(bends[1] < 0.9 * bends[0], "{bends:?}");
+}
+
 #[test]
 fn thesis_method_on_pyshoe_drifts_by_metres() {
     let out = tmp("pyshoe-thesis.csv");

@@ -7,7 +7,7 @@
 //! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
-//! gyro bias too), `SMOOTH=0` forward filter only, `CONING=1` the two-sample coning term (`coning`),
+//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `CONING=1` the two-sample coning term (`coning`),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
@@ -17,6 +17,7 @@ mod heading;
 #[allow(dead_code)]
 mod trials;
 
+use imu_core::navigation::drift_elimination::HdeOptions;
 use imu_core::navigation::position::{track, TrackOptions};
 use imu_core::navigation::pyshoe_score::score;
 use imu_core::Silent;
@@ -52,6 +53,17 @@ fn options() -> TrackOptions {
     }
     if let Some(b) = env_f("CONING") {
         o.coning = b > 0.0;
+    }
+    if let Some(b) = env_f("HDE") {
+        // HDE=1: the defaults; HDE=x (x != 1): heading update sigma x deg.
+        o.drift_elimination = (b > 0.0).then(|| HdeOptions {
+            sigma_rad: if b == 1.0 {
+                HdeOptions::default().sigma_rad
+            } else {
+                b.to_radians()
+            },
+            ..Default::default()
+        });
     }
     if let Some(b) = env_f("SMOOTH") {
         o.smooth = b > 0.0;
@@ -180,7 +192,14 @@ fn main() -> Result<(), String> {
     if let Ok(p) = std::env::var("SVG") {
         std::fs::write(&p, svg(&series)).map_err(|e| format!("{p}: {e}"))?;
     }
-    xio(&o)
+    // The x-io walks with the gyro read as x-io's formats declare (point samples), as `imu-lab track`
+    // and the page read them; `STAMP=0`: the filter's fallback (interval means).
+    let xo = if env_f("STAMP") == Some(0.0) {
+        o
+    } else {
+        o.declared_by(Some(imu_core::io::gyro_stamp::GyroStamp::Instant))
+    };
+    xio(&xo)
 }
 
 /// The x-io walks: end point and, for the straight line, lateral deviation from its best straight line.

@@ -415,3 +415,90 @@ fn xio_stairs_climb_and_straight_line() {
     assert!(sm <= s + 1e-3, "with the magnetometer {sm}, without {s}");
     assert!(sm < 0.05, "straightness with magnetometer {sm}");
 }
+
+/// Heuristic drift elimination (`drift_elimination`, off by default): on x-io's walks along a building's
+/// corridors the straight strides near an axis hold heading to it (the straight line runs straighter); the
+/// long loop still closes, though less well than without it (0.077 against 0.050 m: its corners are not
+/// all square); on a PyShoe trial that walks in circles round a Vicon room almost no stride runs straight,
+/// so it leaves that track alone.
+#[test]
+fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
+    let o = xio_options(Format::XioCalInertialAndMag);
+    let hde = TrackOptions {
+        drift_elimination: Some(Default::default()),
+        ..o
+    };
+    let rec = cal_inertial("straightLine_CalInertialAndMag.csv");
+    let off = track(&rec, None, &o, &mut Silent).unwrap();
+    let on = track(&rec, None, &hde, &mut Silent).unwrap();
+    let (s_off, s_on) = (
+        straightness(&off.position_m).unwrap(),
+        straightness(&on.position_m).unwrap(),
+    );
+    let c = on.summary.drift_elimination.unwrap();
+    println!(
+        "straight line: max lateral deviation {:.1}% of the length without, {:.1}% with ({c})",
+        100.0 * s_off,
+        100.0 * s_on
+    );
+    assert!(off.summary.drift_elimination.is_none());
+    assert!(c.taken >= 8, "{c}");
+    assert!(s_on < 0.9 * s_off, "{s_on} against {s_off}");
+    assert!(on
+        .summary
+        .to_string()
+        .contains("building-axis heading updates"));
+    assert!(on
+        .summary
+        .heading_note()
+        .unwrap()
+        .contains("drift elimination"));
+
+    let rec = ngimu("long_walk.csv");
+    let o = xio_options(Format::XioNgimu);
+    let off = track(&rec, None, &o, &mut Silent).unwrap();
+    let on = track(
+        &rec,
+        None,
+        &TrackOptions {
+            drift_elimination: Some(Default::default()),
+            ..o
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    println!(
+        "long walk: end point {:.3} m without, {:.3} m with ({})",
+        off.summary.end_to_start_m,
+        on.summary.end_to_start_m,
+        on.summary.drift_elimination.unwrap()
+    );
+    assert!(
+        on.summary.end_to_start_m < 0.1,
+        "long walk end point {}",
+        on.summary.end_to_start_m
+    );
+
+    let trial = pyshoe_gz("2017-11-22-11-22-03");
+    let o = TrackOptions::default().declared_by(Format::PyShoe.gyro_stamp());
+    let off = track(&trial.recording, None, &o, &mut Silent).unwrap();
+    let on = track(
+        &trial.recording,
+        None,
+        &TrackOptions {
+            drift_elimination: Some(Default::default()),
+            ..o
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    let (a, b) = (
+        score(&off.position_m, &trial.vicon_m).armse_m,
+        score(&on.position_m, &trial.vicon_m).armse_m,
+    );
+    let c = on.summary.drift_elimination.unwrap();
+    println!("PyShoe 2017-11-22-11-22-03 (walks in circles): ARMSE {a:.4} m without, {b:.4} m with ({c})");
+    assert!(c.taken <= 2, "{c}");
+    assert!(c.turning > 10, "{c}");
+    assert!((b - a).abs() < 0.05 * a, "{b} against {a}");
+}

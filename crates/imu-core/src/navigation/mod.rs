@@ -4,6 +4,7 @@
 
 pub mod adaptive_threshold;
 pub mod drift_budget;
+pub mod drift_elimination;
 pub mod error_state;
 pub mod ground_truth;
 pub mod level_floor;

@@ -8,6 +8,7 @@ use crate::io::recording::{Recording, RecordingError};
 use crate::math::quadrature::Rule;
 use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdChoice};
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
+use crate::navigation::drift_elimination::{HdeCounts, HdeOptions};
 use crate::navigation::level_floor::LevelFloorOptions;
 use crate::navigation::mag_heading::MagCounts;
 use crate::navigation::stance_detector::{
@@ -115,6 +116,10 @@ pub struct TrackOptions {
     /// Heading from the magnetometer where the field is clean: `None` = when a magnetometer calibration
     /// is given, `Some(true)` = whenever the recording has a magnetometer, `Some(false)` = never.
     pub magnetometer: Option<bool>,
+    /// Heuristic drift elimination against building axes (`drift_elimination.rs`, Borenstein 2009);
+    /// `None`: off, the default (it is wrong where a walk is not along dominant directions).
+    #[serde(default)]
+    pub drift_elimination: Option<HdeOptions>,
     /// Level-floor height resets at stances (`level_floor.rs`, foot-mounted walking indoors); `None`: off.
     #[serde(default)]
     pub level_floor: Option<LevelFloorOptions>,
@@ -166,6 +171,7 @@ impl Default for TrackOptions {
             coning: false,
             gyro_stamp: None,
             magnetometer: None,
+            drift_elimination: None,
             level_floor: Some(LevelFloorOptions::default()),
             quadrature: Rule::Trapezoid,
             rotation: RotationForm::SmallAngle,
@@ -225,6 +231,7 @@ impl TrackOptions {
             gyro_stamp: self.gyro_stamp.unwrap_or(GyroStamp::IntervalMean),
             level_floor: self.level_floor,
             smooth: self.smooth,
+            drift_elimination: self.drift_elimination,
             ..EskfOptions::default()
         }
     }
@@ -294,6 +301,9 @@ pub struct TrackSummary {
     /// The magnetometer's stances: updates taken and stances refused, by reason (all zero without one).
     #[serde(default)]
     pub heading: MagCounts,
+    /// Heuristic drift elimination's strides, when on (`None`: off).
+    #[serde(default)]
+    pub drift_elimination: Option<HdeCounts>,
     /// Level-floor height updates applied, one per still sample once its floor is known (0 when off or
     /// for the thesis pipeline).
     #[serde(default)]
@@ -307,6 +317,11 @@ impl TrackSummary {
     /// What to tell the user when no magnetometer heading update was applied: zero-velocity updates
     /// make tilt observable but not yaw, so the path's heading is arbitrary (it starts at zero).
     pub fn heading_note(&self) -> Option<&'static str> {
+        if self.drift_elimination.is_some_and(|c| c.taken > 0) {
+            return (self.heading_updates == 0).then_some(
+                "heading: held to the first straight stretch's axes (heuristic drift elimination), not to north",
+            );
+        }
         (self.heading_updates == 0).then_some(
             "heading: unobservable without a clean, calibrated magnetometer (zero-velocity updates fix tilt, not yaw)",
         )
@@ -335,7 +350,11 @@ impl std::fmt::Display for TrackSummary {
                 TrackMethod::Thesis => " of free integration",
             },
             self.drift_budget
-        )
+        )?;
+        if let Some(c) = self.drift_elimination {
+            write!(f, "; {c}")?;
+        }
+        Ok(())
     }
 }
 
@@ -392,6 +411,7 @@ pub fn track(
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
+    let mut hde = None;
     let (position_m, velocity_mps, heading, height_resets, smoothed) = match opts.method {
         TrackMethod::Zupt => {
             let eo = opts.eskf();
@@ -402,6 +422,9 @@ pub fn track(
                 ok
             };
             let out = zupt_eskf::run(&rec.t_s, acc, gyr, mag, &stance, &eo, &mut report);
+            if let (Some(o), Some(_)) = (&out, opts.drift_elimination) {
+                hde = Some(o.drift_elimination);
+            }
             match out {
                 Some(o) => (
                     o.position_m,
@@ -456,6 +479,7 @@ pub fn track(
         smoothed,
         heading_updates: heading.taken,
         heading,
+        drift_elimination: hde,
         height_resets,
         drift_budget: drift_budget(&inputs, 1.0),
     };

@@ -17,6 +17,8 @@
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
 pub use crate::io::gyro_stamp::GyroStamp;
+use crate::navigation::drift_elimination::{DriftElimination, HdeVerdict};
+pub use crate::navigation::drift_elimination::{HdeCounts, HdeOptions};
 pub use crate::navigation::error_state::Cov15;
 use crate::navigation::error_state::{
     phi_left_rows, rows, transpose15, HRow, History, StepRecord, UpdateRecord, BA, BG, M3, MAX_M,
@@ -138,6 +140,11 @@ pub struct EskfOptions {
     /// (`io::import::Format::gyro_stamp`, `simulation::Scenario::gyro_stamp`); `TrackOptions::gyro_stamp`.
     #[serde(default = "interval_mean")]
     pub gyro_stamp: GyroStamp,
+    /// Heuristic drift elimination (`drift_elimination.rs`, Borenstein 2009): straight strides near a
+    /// building axis pull heading onto it. `None`: off (the default: wrong where a walk is not along
+    /// dominant directions).
+    #[serde(default)]
+    pub drift_elimination: Option<HdeOptions>,
 }
 
 fn interval_mean() -> GyroStamp {
@@ -164,6 +171,7 @@ impl Default for EskfOptions {
             zupt_leaves_yaw_bias: false,
             coning: false,
             gyro_stamp: GyroStamp::IntervalMean,
+            drift_elimination: None,
         }
     }
 }
@@ -522,10 +530,28 @@ impl ZuptEskf {
         let Some(r) = self.mag_ref else {
             return false;
         };
-        let y = mag_heading::innovation(r.heading_rad, measured_rad);
         let var = self.opts.noise.heading_rad.powi(2);
+        self.update_heading_against(
+            r.heading_rad,
+            measured_rad,
+            var,
+            self.opts.mag_gate.chi2_gate,
+        )
+    }
+
+    /// A heading update: `measured_rad` (a world-frame heading computed with the filter's attitude or
+    /// track) should read `reference_rad`; variance `var` (rad^2); refused (false) when y^2 / S exceeds
+    /// `chi2_gate`. The magnetometer's and the building axes' (`drift_elimination`) updates.
+    pub fn update_heading_against(
+        &mut self,
+        reference_rad: f64,
+        measured_rad: f64,
+        var: f64,
+        chi2_gate: f64,
+    ) -> bool {
+        let y = mag_heading::innovation(reference_rad, measured_rad);
         let s = self.p[(TH + 2, TH + 2)] + var;
-        if !y.is_finite() || y * y > self.opts.mag_gate.chi2_gate * s {
+        if !y.is_finite() || y * y > chi2_gate * s {
             return false;
         }
         self.update_selected(
@@ -565,6 +591,8 @@ pub struct EskfTrack {
     /// Sum of the heading (world-frame yaw) corrections the zero-velocity updates applied, rad (0 with
     /// `zupt_leaves_yaw`): how far the stances alone turned the forward track.
     pub zupt_yaw_rad: f64,
+    /// Heuristic drift elimination's strides (all zero when off).
+    pub drift_elimination: HdeCounts,
 }
 
 /// Runs the filter over a whole recording. `stance[k]` says sample k is still. The initial attitude is
@@ -644,6 +672,7 @@ pub fn run(
         record_step(&mut history, &mut f);
     }
     let mut field = StanceField::default();
+    let mut hde = opts.drift_elimination.map(DriftElimination::new);
     for k in 1..n {
         if k % 4096 == 0 && !report(k) {
             return None;
@@ -694,12 +723,30 @@ pub fn run(
                 }
             }
         }
+        if let Some(h) = hde.as_mut() {
+            // One judgement per stance, at its last sample, of the stride since the previous one.
+            if still && !stance.get(k + 1).copied().unwrap_or(false) {
+                if let HdeVerdict::Along {
+                    axis_rad,
+                    measured_rad,
+                } = h.stance(&f.nav.p_m)
+                {
+                    let var = h.opts().sigma_rad.powi(2);
+                    if f.update_heading_against(axis_rad, measured_rad, var, f64::INFINITY) {
+                        h.counts.taken += 1;
+                    }
+                }
+            }
+        }
         out.position_m.push(f.nav.p_m);
         out.velocity_mps.push(f.nav.v_mps);
         out.orientation.push(f.nav.q);
         if opts.smooth {
             record_step(&mut history, &mut f);
         }
+    }
+    if let Some(h) = hde {
+        out.drift_elimination = h.counts;
     }
     if opts.smooth {
         if !report(n) {
