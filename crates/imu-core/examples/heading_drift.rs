@@ -7,7 +7,7 @@
 //! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
-//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `CONING=1` the two-sample coning term (`coning`),
+//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
@@ -92,6 +92,7 @@ fn main() -> Result<(), String> {
     );
     let (mut drifts, mut fwd_drifts, mut zupt_rates) = (Vec::new(), Vec::new(), Vec::new());
     let mut ratios = Vec::new();
+    let mut lengths = Vec::new();
     for t in &all {
         let mut uniform = t.data.recording.clone();
         if env_f("DT") == Some(1.0) {
@@ -102,8 +103,31 @@ fn main() -> Result<(), String> {
                 *ts = t0 + k as f64 * step;
             }
         }
+        if let (Some(d), Some(acc)) = (env_f("ACCDELAY"), uniform.acc.as_mut()) {
+            // The accelerometer read d samples later than the gyro (linear interpolation): acc'(k) = acc(k - d).
+            let a = acc.clone();
+            let n = a.len();
+            for (k, v) in acc.iter_mut().enumerate() {
+                let s = k as f64 - d;
+                let j = s.floor();
+                let fr = s - j;
+                let at = |i: f64| a[(i.max(0.0) as usize).min(n - 1)];
+                *v = at(j) * (1.0 - fr) + at(j + 1.0) * fr;
+            }
+        }
         let rec = &uniform;
         let tr = track(rec, None, &o, &mut Silent).map_err(|e| e.to_string())?;
+        // Stride length against Vicon's: the horizontal path between footfall midpoints, ours / Vicon's.
+        let mids: Vec<usize> = tr.footfalls.iter().map(|r| (r.start + r.end) / 2).collect();
+        let path = |p: &[nalgebra::Vector3<f64>]| {
+            mids.windows(2)
+                .map(|w| (p[w[1]] - p[w[0]]).xy().norm())
+                .sum::<f64>()
+        };
+        let vicon_path = path(&t.data.vicon_m);
+        if vicon_path > 1.0 {
+            lengths.push(path(&tr.position_m) / vicon_path);
+        }
         let h = heading::heading_report(&rec.t_s, &tr.position_m, &t.data.vicon_m, &tr.footfalls);
         let s = score(&tr.position_m, &t.data.vicon_m);
         let walked = h.strides.last().map_or(0.0, |s| s.walked_m);
@@ -185,6 +209,14 @@ fn main() -> Result<(), String> {
         "in sample with these options: median ratio {:.2}, worst {:.2}",
         0.5 * (ratios[7] + ratios[8]),
         ratios[15]
+    );
+    lengths.sort_by(f64::total_cmp);
+    println!(
+        "stride path ours / Vicon's over the {} walks (footfall to footfall): median {:.4}, range {:.4}..{:.4}",
+        lengths.len(),
+        lengths[lengths.len() / 2],
+        lengths[0],
+        lengths[lengths.len() - 1]
     );
     if let Ok(p) = std::env::var("TSV") {
         std::fs::write(&p, tsv).map_err(|e| format!("{p}: {e}"))?;
