@@ -4,6 +4,9 @@
 //! Run: `CHROMEDRIVER=/usr/bin/chromedriver cargo test --target wasm32-unknown-unknown --test web_ui_components`.
 #![cfg(target_arch = "wasm32")]
 
+mod common;
+
+use common::sleep;
 use imu_core::calibration::{
     CalibrationMeta, CalibrationSet, SensorCalibration, SensorKind, SensorModel,
 };
@@ -20,17 +23,6 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 
 wasm_bindgen_test_configure!(run_in_browser);
-
-/// Waits `ms` milliseconds (lets effects, animation frames and timers run).
-async fn sleep(ms: i32) {
-    let p = js_sys::Promise::new(&mut |resolve, _| {
-        web_sys::window()
-            .unwrap()
-            .set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms)
-            .unwrap();
-    });
-    wasm_bindgen_futures::JsFuture::from(p).await.unwrap();
-}
 
 /// Mounts `f` with a fresh app state into a new div; returns the div and the state.
 fn mount<V: IntoView + 'static>(

@@ -5,9 +5,12 @@
 //! Run: `CHROMEDRIVER=/usr/bin/chromedriver cargo test --target wasm32-unknown-unknown --test web_ui_plots`.
 #![cfg(target_arch = "wasm32")]
 
+mod common;
+
 use std::cell::Cell;
 use std::rc::Rc;
 
+use common::sleep;
 use imu_lab_web::plot::plot_size::TICK_FONT_CSS_PX;
 use imu_lab_web::plot::{decimate, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use leptos::html::Canvas;
@@ -16,16 +19,6 @@ use wasm_bindgen::JsCast;
 use wasm_bindgen_test::*;
 
 wasm_bindgen_test_configure!(run_in_browser);
-
-async fn sleep(ms: i32) {
-    let p = js_sys::Promise::new(&mut |resolve, _| {
-        web_sys::window()
-            .unwrap()
-            .set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms)
-            .unwrap();
-    });
-    wasm_bindgen_futures::JsFuture::from(p).await.unwrap();
-}
 
 fn canvas_in(root: &web_sys::HtmlElement) -> web_sys::HtmlCanvasElement {
     root.query_selector("canvas")
