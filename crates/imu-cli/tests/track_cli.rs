@@ -19,6 +19,24 @@ fn last_position(csv: &str) -> (f64, f64, f64) {
     (f[1], f[2], f[3])
 }
 
+/// Runs `imu-lab track FILE --out NAME EXTRA...`, which must succeed: the track CSV and the summary printed.
+fn track_run(file: &std::path::Path, extra: &[&str], name: &str) -> (String, String) {
+    let out = tmp(name);
+    let o = bin()
+        .arg("track")
+        .arg(file)
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    (
+        std::fs::read_to_string(&out).unwrap(),
+        String::from_utf8_lossy(&o.stdout).to_string(),
+    )
+}
+
 #[test]
 fn zupt_on_the_xio_straight_line() {
     let out = tmp("straight.csv");
@@ -55,18 +73,12 @@ fn drift_elimination_on_the_xio_straight_line() {
         (None, "plain.csv"),
         (Some("--drift-elimination"), "hde.csv"),
     ] {
-        let out = tmp(name);
-        let mut cmd = bin();
-        cmd.arg("track")
-            .arg(fixture("xio-gait/straightLine_CalInertialAndMag.csv"))
-            .arg("--out")
-            .arg(&out);
-        if let Some(f) = flag {
-            cmd.arg(f);
-        }
-        let o = cmd.output().unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        let extra: Vec<&str> = flag.into_iter().collect();
+        let (csv, stdout) = track_run(
+            &fixture("xio-gait/straightLine_CalInertialAndMag.csv"),
+            &extra,
+            name,
+        );
         println!("{stdout}");
         if flag.is_some() {
             assert!(stdout.contains("building-axis heading updates"), "{stdout}");
@@ -77,8 +89,7 @@ fn drift_elimination_on_the_xio_straight_line() {
         } else {
             assert!(!stdout.contains("building-axis"), "{stdout}");
         }
-        let xy: Vec<(f64, f64)> = std::fs::read_to_string(&out)
-            .unwrap()
+        let xy: Vec<(f64, f64)> = csv
             .lines()
             .skip(1)
             .map(|l| {
@@ -149,21 +160,8 @@ fn bad_arguments_say_what_to_do() {
 #[test]
 fn level_floor_closes_the_xio_short_walk_and_can_be_turned_off() {
     let run = |extra: &[&str], name: &str| {
-        let out = tmp(name);
-        let o = bin()
-            .arg("track")
-            .arg(fixture("xio-gait/short_walk.csv"))
-            .arg("--out")
-            .arg(&out)
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
-        (
-            last_position(&std::fs::read_to_string(&out).unwrap()),
-            stdout,
-        )
+        let (csv, stdout) = track_run(&fixture("xio-gait/short_walk.csv"), extra, name);
+        (last_position(&csv), stdout)
     };
     let ((x, y, z), stdout) = run(&[], "walk.csv");
     println!("{stdout}");
@@ -233,18 +231,8 @@ fn stances_and_threshold_are_printed_and_can_be_overridden() {
 #[test]
 fn the_gyro_samples_are_read_as_the_source_declares() {
     let run = |file: &std::path::Path, extra: &[&str], name: &str| {
-        let out = tmp(name);
-        let o = bin()
-            .arg("track")
-            .arg(file)
-            .arg("--out")
-            .arg(&out)
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let (x, y, z) = last_position(&std::fs::read_to_string(&out).unwrap());
-        let stdout = String::from_utf8_lossy(&o.stdout).to_string();
+        let (csv, stdout) = track_run(file, extra, name);
+        let (x, y, z) = last_position(&csv);
         ((x * x + y * y + z * z).sqrt(), stdout)
     };
     let walk = fixture("xio-gait/short_walk.csv");

@@ -416,6 +416,24 @@ fn xio_stairs_climb_and_straight_line() {
     assert!(sm < 0.05, "straightness with magnetometer {sm}");
 }
 
+/// The track with options `o`, and with heuristic drift elimination added to them.
+fn without_and_with(
+    rec: &imu_core::Recording,
+    o: TrackOptions,
+) -> (
+    imu_core::navigation::position::Track,
+    imu_core::navigation::position::Track,
+) {
+    let hde = TrackOptions {
+        drift_elimination: Some(Default::default()),
+        ..o
+    };
+    (
+        track(rec, None, &o, &mut Silent).unwrap(),
+        track(rec, None, &hde, &mut Silent).unwrap(),
+    )
+}
+
 /// Heuristic drift elimination (`drift_elimination`, off by default): on x-io's walks along a building's
 /// corridors the straight strides near an axis hold heading to it (the straight line runs straighter); the
 /// long loop still closes, though less well than without it (0.077 against 0.050 m: its corners are not
@@ -423,14 +441,8 @@ fn xio_stairs_climb_and_straight_line() {
 /// so it leaves that track alone.
 #[test]
 fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
-    let o = xio_options(Format::XioCalInertialAndMag);
-    let hde = TrackOptions {
-        drift_elimination: Some(Default::default()),
-        ..o
-    };
     let rec = cal_inertial("straightLine_CalInertialAndMag.csv");
-    let off = track(&rec, None, &o, &mut Silent).unwrap();
-    let on = track(&rec, None, &hde, &mut Silent).unwrap();
+    let (off, on) = without_and_with(&rec, xio_options(Format::XioCalInertialAndMag));
     let (s_off, s_on) = (
         straightness(&off.position_m).unwrap(),
         straightness(&on.position_m).unwrap(),
@@ -456,17 +468,7 @@ fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
 
     let rec = ngimu("long_walk.csv");
     let o = xio_options(Format::XioNgimu);
-    let off = track(&rec, None, &o, &mut Silent).unwrap();
-    let on = track(
-        &rec,
-        None,
-        &TrackOptions {
-            drift_elimination: Some(Default::default()),
-            ..o
-        },
-        &mut Silent,
-    )
-    .unwrap();
+    let (off, on) = without_and_with(&rec, o);
     println!(
         "long walk: end point {:.3} m without, {:.3} m with ({})",
         off.summary.end_to_start_m,
@@ -481,17 +483,7 @@ fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
 
     let trial = pyshoe_gz("2017-11-22-11-22-03");
     let o = TrackOptions::default().declared_by(Format::PyShoe.gyro_stamp());
-    let off = track(&trial.recording, None, &o, &mut Silent).unwrap();
-    let on = track(
-        &trial.recording,
-        None,
-        &TrackOptions {
-            drift_elimination: Some(Default::default()),
-            ..o
-        },
-        &mut Silent,
-    )
-    .unwrap();
+    let (off, on) = without_and_with(&trial.recording, o);
     let (a, b) = (
         score(&off.position_m, &trial.vicon_m).armse_m,
         score(&on.position_m, &trial.vicon_m).armse_m,
