@@ -12,6 +12,7 @@
 use crate::io::gyro_stamp::GyroStamp;
 use crate::io::import::imu_tk::ImuTkSensor;
 use crate::io::import::Format;
+use crate::simulation::Distortions;
 
 /// How the simulated board's names start ("simulated board (thesis's sensor errors, 6.3)", "simulated board
 /// (ideal sensors)"): the thesis's simulation, whose gyro samples are Eq. 6.1 interval means.
@@ -24,6 +25,40 @@ pub const FIRMWARE_BOARD: &str = "TM4C123 + CJMCU-10DOF";
 
 /// How the name of the firmware board on Web Serial starts before its config frame arrived.
 pub const SERIAL_BOARD: &str = "board on Web Serial";
+
+/// The simulated board with the thesis's sensor errors (6.3.1-6.3.3, `Distortions::thesis`).
+pub const SIMULATED_THESIS_BOARD: &str = "simulated board (thesis's sensor errors, 6.3)";
+
+/// The simulated board with ideal sensors (`Distortions::none`).
+pub const SIMULATED_IDEAL_BOARD: &str = "simulated board (ideal sensors)";
+
+/// The name of the simulated board whose sensors have `distortions` (measured = T . true + bias): the
+/// thesis's and none are the page's two boards (a calibration belongs to one of them); any other set of
+/// distortions is a board of its own. Every name starts with `SIMULATED_BOARD`.
+pub fn simulated_board(distortions: &Distortions) -> String {
+    if *distortions == Distortions::thesis() {
+        SIMULATED_THESIS_BOARD.into()
+    } else if *distortions == Distortions::none() {
+        SIMULATED_IDEAL_BOARD.into()
+    } else {
+        format!("{SIMULATED_BOARD} (own sensor errors, not the thesis's)")
+    }
+}
+
+/// The firmware board as its config frame identifies it: firmware version (major, minor, patch), the
+/// sensors that answered ("MPU-9250", "AK8963", "BMP280") and the AK8963's fuse-ROM sensitivity adjustments
+/// (ASA, different from chip to chip): "TM4C123 + CJMCU-10DOF, firmware 0.1.0, MPU-9250+AK8963+BMP280, ASA
+/// 176/177/165".
+pub fn firmware_board(firmware_version: [u8; 3], sensors: &[&str], asa: [u8; 3]) -> String {
+    let [ma, mi, pa] = firmware_version;
+    format!(
+        "{FIRMWARE_BOARD}, firmware {ma}.{mi}.{pa}, {}, ASA {}/{}/{}",
+        sensors.join("+"),
+        asa[0],
+        asa[1],
+        asa[2]
+    )
+}
 
 /// The formats whose files are their own source (all but imu-lab's own CSV).
 const TOOL_FORMATS: [Format; 9] = [
@@ -41,6 +76,19 @@ const TOOL_FORMATS: [Format; 9] = [
 /// The source name of a file of `format` that says nothing more: "x-io NGIMU file".
 pub fn file_source(format: Format) -> String {
     format!("{} file", format.name())
+}
+
+/// The source of a recording read from a file of `format` with contents `bytes`: the source an imu-lab
+/// recording CSV names in its `# source:` line, else the tool whose format it is (`file_source`). Written
+/// back as the `# source:` line of a re-exported or converted recording, so the copy declares what the
+/// original did (`declared_gyro_stamp`).
+pub fn imported_source(format: Format, bytes: &[u8]) -> String {
+    if format == Format::Canonical {
+        if let Some(s) = stated_source(bytes) {
+            return s;
+        }
+    }
+    file_source(format)
 }
 
 /// The `# source: ...` line among the comment lines that open a recording CSV (in its first 4096 bytes), if
@@ -154,6 +202,60 @@ mod tests {
     }
 
     #[test]
+    fn named_sources_declare_what_their_originals_do() {
+        // Every tool format's file: its name as `imported_source` writes it declares the format's convention.
+        for f in TOOL_FORMATS {
+            let name = imported_source(f, b"whatever");
+            assert_eq!(name, format!("{} file", f.name()));
+            assert_eq!(source_gyro_stamp(&name), f.gyro_stamp(), "{name}");
+        }
+        assert_eq!(imported_source(Format::XioNgimu, b""), "x-io NGIMU file");
+        assert_eq!(
+            imported_source(Format::XioCalInertialAndMag, b""),
+            "x-io CalInertialAndMag file"
+        );
+        assert_eq!(imported_source(Format::PyShoe, b""), "PyShoe trial file");
+        // An imu-lab CSV keeps the source it names; without one it is its own format's file.
+        let csv = b"# imported\n# source: x-io NGIMU file\nt_s,gyr_x\n0,0\n";
+        assert_eq!(imported_source(Format::Canonical, csv), "x-io NGIMU file");
+        assert_eq!(
+            imported_source(Format::Canonical, b"t_s,gyr_x\n0,0\n"),
+            "imu-lab recording CSV file"
+        );
+        // The simulated boards: the page's two names, interval means either way.
+        assert_eq!(
+            simulated_board(&Distortions::thesis()),
+            "simulated board (thesis's sensor errors, 6.3)"
+        );
+        assert_eq!(
+            simulated_board(&Distortions::none()),
+            "simulated board (ideal sensors)"
+        );
+        let mut own = Distortions::none();
+        own.gyr.bias[0] = 0.01;
+        for d in [Distortions::thesis(), Distortions::none(), own] {
+            let name = simulated_board(&d);
+            assert_eq!(
+                source_gyro_stamp(&name),
+                Some(GyroStamp::IntervalMean),
+                "{name}"
+            );
+        }
+        assert_ne!(simulated_board(&own), simulated_board(&Distortions::none()));
+        // The firmware board identified by its config frame: point samples.
+        let fw = firmware_board(
+            [0, 1, 0],
+            &["MPU-9250", "AK8963", "BMP280"],
+            [176, 177, 165],
+        );
+        assert_eq!(
+            fw,
+            "TM4C123 + CJMCU-10DOF, firmware 0.1.0, MPU-9250+AK8963+BMP280, ASA 176/177/165"
+        );
+        assert_eq!(source_gyro_stamp(&fw), Some(GyroStamp::Instant));
+    }
+
+    #[test]
     fn an_imu_lab_csv_declares_its_stated_sources_convention_not_its_formats() {
         let csv = |source: &str| {
             format!(
@@ -176,7 +278,8 @@ mod tests {
             declared_gyro_stamp(Format::Canonical, xio.as_bytes()),
             Some(GyroStamp::Instant)
         );
-        // No source line (imu-lab simulate, convert, decode): nothing declared.
+        // No source line (a hand-written CSV, or one from imu-lab convert, decode or simulate before they wrote
+        // theirs): nothing declared.
         assert_eq!(
             declared_gyro_stamp(Format::Canonical, b"t_s,gyr_x\n0,0\n"),
             None
