@@ -1,9 +1,12 @@
 //! `imu-lab convert IN --out rec.csv`: any supported recording (imu-lab CSV, imucal, x-io, PyShoe, imu_tk,
 //! MotionCal) to the canonical recording CSV. The source and the importer's notes go in `#` comment lines
-//! at the top of the output.
+//! at the top of the output: `# source: x-io NGIMU file` (`io::provenance::imported_source`; an imu-lab CSV's
+//! own source line is kept), so the copy declares the original's gyro sample convention
+//! (`io::provenance::declared_gyro_stamp`) and `imu-lab track` reads it as it reads the original.
 
 use clap::Args as ClapArgs;
 use imu_core::io::import::{self, imu_tk, motioncal, Format, Imported};
+use imu_core::io::provenance::imported_source;
 use imu_core::io::recording_csv::write_csv;
 use std::path::PathBuf;
 
@@ -126,6 +129,10 @@ pub fn run(args: Args) -> Result<(), String> {
             .unwrap_or_default(),
         imported.format.name()
     );
+    out.push_str(&format!(
+        "# source: {}\n",
+        imported_source(imported.format, &bytes).replace('\n', " ")
+    ));
     for note in &imported.notes {
         out.push_str(&format!("# {}\n", note.replace('\n', " ")));
     }

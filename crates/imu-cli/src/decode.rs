@@ -1,5 +1,9 @@
 //! `imu-lab decode stream.bin --out REC.csv`: an imu-wire stream (or CSV / MotionCal `Raw:` text
-//! lines) to a recording CSV, with what the decoder dropped and what the board reported.
+//! lines) to a recording CSV, with what the decoder dropped and what the board reported. A recording of the
+//! board's frames names the firmware board in its `# source:` line (as the page's export does: firmware
+//! version, sensors and ASA from the config frame, `io::provenance::firmware_board`), which declares its
+//! gyro samples point samples of the MPU-9250's output registers; text lines (CSV, MotionCal `Raw:`) may come
+//! from any logger and name no source.
 //!
 //! Exit codes: 0 samples written; 1 an error (unreadable file, not a stream, text without
 //! `--rate`, unwritable output); 2 a usage error (clap); [`EXIT_BOARD_SENT_NO_SAMPLES`] (3) the
@@ -8,6 +12,7 @@
 
 use crate::board_report::BoardReport;
 use clap::{Args as ClapArgs, ValueEnum};
+use imu_core::io::provenance::{firmware_board, FIRMWARE_BOARD};
 use imu_core::io::recording_csv::write_csv;
 use imu_core::{Recording, Sample};
 use imu_wire::{Config, CsvUnits, Decoder, Event, Stats, Timeline};
@@ -172,6 +177,30 @@ pub struct Decoded {
     pub config_seen: bool,
     /// Samples left out because their time did not follow the previous one (text mixed with frames).
     pub skipped: usize,
+    /// The board the samples came from (`source_name`): `Some` when the stream held data frames.
+    pub source: Option<String>,
+}
+
+/// The name of the board that sent a stream's data frames: the firmware board as its last config frame
+/// identifies it (the page's name for a live board), or the firmware board unidentified when the stream
+/// holds no config frame.
+pub fn source_name(config: Option<&Config>) -> String {
+    match config {
+        Some(c) => {
+            let names = [
+                (imu_wire::config::SENSOR_MPU9250, "MPU-9250"),
+                (imu_wire::config::SENSOR_AK8963, "AK8963"),
+                (imu_wire::config::SENSOR_BMP280, "BMP280"),
+            ];
+            let sensors: Vec<&str> = names
+                .iter()
+                .filter(|(bit, _)| c.sensors & bit != 0)
+                .map(|(_, n)| *n)
+                .collect();
+            firmware_board(c.firmware_version, &sensors, c.asa)
+        }
+        None => format!("{FIRMWARE_BOARD} (not identified: no config frame in the stream)"),
+    }
 }
 
 /// Builds the recording: times from [`Timeline`] (the frames' dt; lost frames, counted by the
@@ -277,6 +306,7 @@ pub fn decode(bytes: &[u8], rate: Option<f64>, units: CsvUnits) -> Result<Decode
         statuses,
         config_seen: dec.config().is_some(),
         skipped,
+        source: (stats.data_frames > 0).then(|| source_name(dec.config())),
     })
 }
 
@@ -291,7 +321,14 @@ pub fn run(args: Args) -> Result<(), DecodeError> {
         Units::GDps => CsvUnits::GDps,
     };
     let d = decode(&bytes, args.rate, units)?;
-    let csv = write_csv(&d.recording);
+    let csv = match &d.source {
+        Some(board) => format!(
+            "# imu-lab recording (docs/recording-format.md), by imu-lab decode\n# source: {}\n{}",
+            board.replace('\n', " "),
+            write_csv(&d.recording)
+        ),
+        None => write_csv(&d.recording),
+    };
     std::fs::write(&args.out, csv).map_err(|e| DecodeError::Write {
         path: args.out.display().to_string(),
         why: e.to_string(),
@@ -316,6 +353,9 @@ pub fn run(args: Args) -> Result<(), DecodeError> {
             "text lines: {} samples, {} skipped, {} unreadable",
             s.text_samples, s.text_skipped, s.text_invalid
         );
+    }
+    if let Some(board) = &d.source {
+        println!("source: {board}");
     }
     println!("CRC failures: {}", s.crc_failures);
     println!("resyncs: {}", s.resyncs);

@@ -1,7 +1,10 @@
 //! `imu-lab simulate`: a synthetic recording (thesis 6.2-6.3) written as imu-lab's recording CSV, and
-//! optionally its truth (orientation, true signals, distortions, noise) as JSON.
+//! optionally its truth (orientation, true signals, distortions, noise) as JSON. The CSV's `# source:` line
+//! names the simulated board (`io::provenance::simulated_board`), whose gyro samples are the thesis's Eq. 6.1
+//! interval means, so `imu-lab track` reads them so.
 
 use clap::Args as ClapArgs;
+use imu_core::io::provenance::simulated_board;
 use imu_core::io::recording_csv::write_csv;
 use imu_core::simulation::{simulate, Noise, RotationMode, Scenario, SimConfig};
 use std::path::PathBuf;
@@ -71,8 +74,14 @@ pub fn run(a: Args) -> Result<(), String> {
         c.rotation = RotationMode::SmallAngle;
     }
     let sim = simulate(&c).map_err(|e| e.to_string())?;
-    std::fs::write(&a.out, write_csv(&sim.recording))
-        .map_err(|e| format!("cannot write {}: {e}", a.out.display()))?;
+    let csv = format!(
+        "# imu-lab recording (docs/recording-format.md), by imu-lab simulate --scenario {} --seed {}\n# source: {}\n{}",
+        a.scenario.replace('\n', " "),
+        a.seed,
+        simulated_board(&c.distortions),
+        write_csv(&sim.recording)
+    );
+    std::fs::write(&a.out, csv).map_err(|e| format!("cannot write {}: {e}", a.out.display()))?;
     if let Some(p) = &a.truth {
         let json = serde_json::to_string(&sim.truth)
             .map_err(|e| format!("cannot encode the truth: {e}"))?;

@@ -263,16 +263,31 @@ fn the_gyro_samples_are_read_as_the_source_declares() {
         "{err}"
     );
 
-    // The walk in imu-lab's CSV, with no source line, then naming three sources.
-    let canonical = tmp("walk-canonical.csv");
+    // The walk in imu-lab's CSV as convert writes it (naming x-io as its source), then with no source line,
+    // then naming three sources.
+    let converted = tmp("walk-converted.csv");
     let (ok, _, err) = common::run([
         "convert".as_ref(),
         walk.as_os_str(),
         "--out".as_ref(),
-        canonical.as_os_str(),
+        converted.as_os_str(),
     ]);
     assert!(ok, "{err}");
-    let body = std::fs::read_to_string(&canonical).unwrap();
+    let written = std::fs::read_to_string(&converted).unwrap();
+    assert!(
+        written.contains("\n# source: x-io NGIMU file\n"),
+        "{written}"
+    );
+    let (copy, stdout) = run(&converted, &[], "converted.csv");
+    assert!((copy - declared).abs() < 1e-9, "{copy} m vs {declared} m");
+    assert!(stdout.contains("the source declares them so"), "{stdout}");
+    let body: String = written
+        .lines()
+        .filter(|l| !l.starts_with("# source:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let canonical = tmp("walk-canonical.csv");
+    std::fs::write(&canonical, &body).unwrap();
     let (none, stdout) = run(&canonical, &[], "canonical.csv");
     assert!((none - means).abs() < 1e-9, "{none} m vs {means} m");
     assert!(stdout.contains("the source does not say"), "{stdout}");
