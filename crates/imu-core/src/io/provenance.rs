@@ -9,6 +9,7 @@
 //! output registers (point samples of the low-passed rate). A file that names no source declares nothing
 //! (`None`: `TrackOptions::gyro_stamp`'s fallback, the interval mean). Plain text in, no panic on any bytes.
 
+use crate::calibration::SensorKind;
 use crate::io::gyro_stamp::GyroStamp;
 use crate::io::import::imu_tk::ImuTkSensor;
 use crate::io::import::Format;
@@ -89,6 +90,22 @@ pub fn imported_source(format: Format, bytes: &[u8]) -> String {
         }
     }
     file_source(format)
+}
+
+/// The unit of values whose scale nobody stated (the page's `data_units::RAW_COUNTS`).
+pub const RAW_COUNTS: &str = "raw counts (unit unknown)";
+
+/// The unit of `kind`'s values in data from `source` (a board name or a `file_source` name): the sensor's SI
+/// unit (the recording's contract, docs/recording-format.md), except an imucal annotated session's
+/// accelerometer and gyrometer, which its importer keeps as the sensor's raw counts (no scale factor is stated
+/// in the file, so none is invented): `RAW_COUNTS`. A calibration solved on such data has T in counts per SI
+/// unit and its bias in counts (the calibration file's `measured_unit`).
+pub fn source_unit(source: &str, kind: SensorKind) -> &'static str {
+    if source.trim() == file_source(Format::ImucalAnnotated) && kind != SensorKind::Magnetometer {
+        RAW_COUNTS
+    } else {
+        kind.unit()
+    }
 }
 
 /// The `# source: ...` line among the comment lines that open a recording CSV (in its first 4096 bytes), if
@@ -253,6 +270,33 @@ mod tests {
             "TM4C123 + CJMCU-10DOF, firmware 0.1.0, MPU-9250+AK8963+BMP280, ASA 176/177/165"
         );
         assert_eq!(source_gyro_stamp(&fw), Some(GyroStamp::Instant));
+    }
+
+    #[test]
+    fn an_imucal_sessions_acc_and_gyr_are_raw_counts() {
+        let imucal = imported_source(Format::ImucalAnnotated, b"part,samples");
+        assert_eq!(source_unit(&imucal, SensorKind::Accelerometer), RAW_COUNTS);
+        assert_eq!(source_unit(&imucal, SensorKind::Gyrometer), RAW_COUNTS);
+        assert_eq!(source_unit(&imucal, SensorKind::Magnetometer), "uT");
+        // A converted copy names the session as its source: still counts.
+        let copy = b"# source: imucal annotated session file\nt_s,acc_x,acc_y,acc_z\n0,1,2,3\n";
+        assert_eq!(
+            source_unit(
+                &imported_source(Format::Canonical, copy),
+                SensorKind::Accelerometer
+            ),
+            RAW_COUNTS
+        );
+        for si in [
+            "imucal Ferraris session file",
+            "x-io NGIMU file",
+            SIMULATED_IDEAL_BOARD,
+            FIRMWARE_BOARD,
+            "imu-lab recording CSV file",
+        ] {
+            assert_eq!(source_unit(si, SensorKind::Accelerometer), "m/s^2", "{si}");
+            assert_eq!(source_unit(si, SensorKind::Gyrometer), "rad/s", "{si}");
+        }
     }
 
     #[test]
