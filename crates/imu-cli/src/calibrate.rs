@@ -2,6 +2,10 @@
 //! `convert` reads; the canonical recording CSV in SI units), prints its quality metrics and writes the
 //! calibration file. `--with prior.json` brings calibrations from an earlier run (the magnetometer's for the
 //! gyrometer, the gyrometer's for the accelerometer), and they are kept in the output.
+//!
+//! The measured values are in the unit the recording's source states (`io::provenance::source_unit`): SI,
+//! except an imucal annotated session's raw counts, for which the result lines say "raw counts (unit
+//! unknown)" and the calibration file's `measured_unit` says it (docs/calibration-format.md), as the page does.
 
 use clap::{Args as ClapArgs, ValueEnum};
 use imu_core::calibration::accel_calibration::{
@@ -14,8 +18,9 @@ use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions}
 use imu_core::calibration::mag_ekf::MagEkfStart;
 use imu_core::calibration::result_check::{failure, mag_noise_pct, MagFit};
 use imu_core::calibration::sensor_delay::{DelayOptions, GyroStamp};
-use imu_core::calibration::{CalibrationSet, Method, SensorCalibration};
+use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
 use imu_core::io::import::import_any;
+use imu_core::io::provenance::{imported_source, source_unit, RAW_COUNTS};
 use imu_core::Silent;
 use std::path::PathBuf;
 
@@ -117,6 +122,62 @@ pub enum GyroStampArg {
     IntervalMean,
 }
 
+/// The sentence a calibration solved on values in `measured` (not the sensor's SI unit) adds to its notes,
+/// from data of `source`: what its T and bias are in (the page's `data_units::calibration_units_note`).
+fn units_note(c: &SensorCalibration, measured: &str, source: &str) -> String {
+    let si = c.kind.unit();
+    format!(
+        "solved on {measured} ({}): T is in counts per {si} and the bias in counts; the corrected values are in {si}",
+        source.trim()
+    )
+}
+
+/// Marks a calibration solved in this run on data of `source` with the unit its values were measured in,
+/// when that is not SI: `measured_unit` (the file's field) and a sentence in its notes.
+fn note_units(c: &mut SensorCalibration, source: &str) {
+    let measured = source_unit(source, c.kind);
+    if measured == c.kind.unit() {
+        return;
+    }
+    c.measured_unit = Some(measured.to_string());
+    let note = units_note(c, measured, source);
+    if !c.meta.notes.contains(&note) {
+        if !c.meta.notes.is_empty() {
+            c.meta.notes.push_str("; ");
+        }
+        c.meta.notes.push_str(&note);
+    }
+}
+
+/// The result line that says what T and bias are in: SI ("in m/s^2", T dimensionless), or the unit the
+/// values were measured in (`measured_unit`) per SI unit.
+fn units_line(c: &SensorCalibration) -> String {
+    let si = c.kind.unit();
+    match c.measured_unit.as_deref() {
+        Some(m) if m != si => {
+            let per = if m == RAW_COUNTS { "counts" } else { m };
+            format!(
+                "  measured = T . true + bias: measured in {m}, true in {si} (T in {per} per {si}, bias in {per})"
+            )
+        }
+        _ => format!("  measured = T . true + bias, in {si}"),
+    }
+}
+
+/// The unit of quality figure `key` of `c` when it is the unit the values were measured in (`measured_unit`)
+/// rather than the SI unit its key names: the gyrometer's bias spread over the still poses (a spread of
+/// measured means) and the accelerometer's residual of the six-position and gyro-aided fits (measured minus
+/// modelled, `accel_calibration::vec_rms`); the norm-only residual (|corrected| - g, `norm_rms`) is in m/s^2.
+fn quality_in_measured_unit<'a>(c: &'a SensorCalibration, key: &str) -> Option<&'a str> {
+    let m = c.measured_unit.as_deref().filter(|m| *m != c.kind.unit())?;
+    let measured_space = match key {
+        "bias_spread_rad_s" => true,
+        "residual_rms_mps2" => !c.meta.notes.starts_with("norm-only formulation"),
+        _ => false,
+    };
+    measured_space.then_some(m)
+}
+
 /// Prints a calibration; `failed`: why it visibly failed (`result_check::failure`), printed first.
 fn print_cal(c: &SensorCalibration, failed: Option<String>) {
     let m = &c.model;
@@ -124,7 +185,7 @@ fn print_cal(c: &SensorCalibration, failed: Option<String>) {
     if let Some(why) = failed {
         println!("  FAILED: {why} (kept in the file, but do not trust it)");
     }
-    println!("  measured = T . true + bias, in {}", c.kind.unit());
+    println!("{}", units_line(c));
     for r in 0..3 {
         println!(
             "  T[{r}] = [{:>10.6} {:>10.6} {:>10.6}]   bias[{r}] = {:>12.6}",
@@ -145,7 +206,13 @@ fn print_cal(c: &SensorCalibration, failed: Option<String>) {
         }
     );
     for (k, v) in &c.meta.quality {
-        println!("  {k} = {v:.6}");
+        match quality_in_measured_unit(c, k) {
+            Some(m) => println!(
+                "  {k} = {v:.6} (in {m}, not {}: computed on the measured values)",
+                c.kind.unit()
+            ),
+            None => println!("  {k} = {v:.6}"),
+        }
     }
     if let Some(d) = c.delay {
         println!(
@@ -159,9 +226,25 @@ fn print_cal(c: &SensorCalibration, failed: Option<String>) {
 pub fn run(args: Args) -> Result<(), String> {
     let bytes = std::fs::read(&args.input)
         .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?;
-    let rec = import_any(&args.input.to_string_lossy(), &bytes)
-        .map_err(|e| format!("{}: {e}", args.input.display()))?
-        .recording;
+    let imported = import_any(&args.input.to_string_lossy(), &bytes)
+        .map_err(|e| format!("{}: {e}", args.input.display()))?;
+    let source = imported_source(imported.format, &bytes);
+    let rec = imported.recording;
+    for (kind, present) in [
+        (SensorKind::Accelerometer, rec.acc.is_some()),
+        (SensorKind::Gyrometer, rec.gyr.is_some()),
+        (SensorKind::Magnetometer, rec.mag.is_some()),
+    ] {
+        let unit = source_unit(&source, kind);
+        if present && unit != kind.unit() {
+            println!(
+                "{}: the {} is in {unit}, not {} (source: {source})",
+                args.input.display(),
+                kind.name(),
+                kind.unit()
+            );
+        }
+    }
     let prior: Option<CalibrationSet> = match &args.with {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -233,13 +316,14 @@ pub fn run(args: Args) -> Result<(), String> {
                 .mag
                 .as_deref()
                 .ok_or("the recording has no magnetometer columns (mag_x, mag_y, mag_z): record with the magnetometer on")?;
-            let r = calibrate_magnetometer(mag, &mag_opts, &mut Silent)
+            let mut r = calibrate_magnetometer(mag, &mag_opts, &mut Silent)
                 .map_err(|e| fail("magnetometer", e))?;
+            note_units(&mut r.calibration, &source);
             print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
         Sensor::Gyro => {
-            let r = calibrate_gyrometer(
+            let mut r = calibrate_gyrometer(
                 &rec,
                 set.magnetometer.as_ref(),
                 set.accelerometer.as_ref(),
@@ -247,12 +331,15 @@ pub fn run(args: Args) -> Result<(), String> {
                 &mut Silent,
             )
             .map_err(|e| fail("gyrometer", e))?;
+            note_units(&mut r.calibration, &source);
             print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
         Sensor::Accel => {
-            let r = calibrate_accelerometer(&rec, set.gyrometer.as_ref(), &accel_opts, &mut Silent)
-                .map_err(|e| fail("accelerometer", e))?;
+            let mut r =
+                calibrate_accelerometer(&rec, set.gyrometer.as_ref(), &accel_opts, &mut Silent)
+                    .map_err(|e| fail("accelerometer", e))?;
+            note_units(&mut r.calibration, &source);
             println!(
                 "{} still poses found, {} formulation",
                 r.poses.len(),
@@ -272,8 +359,27 @@ pub fn run(args: Args) -> Result<(), String> {
                     OrderArg::AccelFirst => ChainOrder::AccelFirst,
                 },
             };
-            let r = calibrate_all(&rec, prior.as_ref(), &opts, &mut Silent)
+            let mut r = calibrate_all(&rec, prior.as_ref(), &opts, &mut Silent)
                 .map_err(|e| fail("every", e))?;
+            // The calibrations solved in this run (not those --with brought) are in the data's unit.
+            let mut solved = Vec::new();
+            for step in &mut r.steps {
+                if let Ok(c) = &mut step.outcome {
+                    note_units(c, &source);
+                    solved.push(c.kind);
+                }
+            }
+            for c in [
+                &mut r.set.magnetometer,
+                &mut r.set.gyrometer,
+                &mut r.set.accelerometer,
+            ]
+            .into_iter()
+            .flatten()
+            .filter(|c| solved.contains(&c.kind))
+            {
+                note_units(c, &source);
+            }
             println!("order: {}: {}", r.order.as_str(), r.order_reason);
             for (name, c) in [
                 ("magnetometer", r.set.magnetometer.as_ref()),

@@ -311,3 +311,117 @@ fn visibly_failed_results_are_flagged() {
     let (ok, stdout, stderr) = run("mag", &tumble, &["--out", tmp("t.json").to_str().unwrap()]);
     assert!(ok && !stdout.contains("FAILED"), "{stdout}{stderr}");
 }
+
+/// An imucal annotated session keeps the sensor's raw counts (no scale in the file): the result lines say the
+/// values were measured in "raw counts (unit unknown)", not m/s^2 or rad/s, and the file's `measured_unit`
+/// says it, as the page does; a calibration brought by --with from SI data keeps its own unit; data in SI
+/// says SI and writes no `measured_unit`.
+#[test]
+fn imucal_raw_counts_are_labelled_raw_counts_in_the_lines_and_the_file() {
+    let fixture = common::fixture("imucal/annotated_session.csv");
+    let counts = "raw counts (unit unknown)";
+    let out = tmp("imucal-units.json");
+    let (ok, stdout, stderr) = run(
+        "all",
+        &fixture,
+        &["--out", out.to_str().unwrap(), "--g", "9.81"],
+    );
+    assert!(ok, "{stderr}");
+    for line in [
+        "the accelerometer is in raw counts (unit unknown), not m/s^2 (source: imucal annotated session file)",
+        "measured = T . true + bias: measured in raw counts (unit unknown), true in m/s^2 (T in counts per m/s^2, bias in counts)",
+        "measured = T . true + bias: measured in raw counts (unit unknown), true in rad/s (T in counts per rad/s, bias in counts)",
+    ] {
+        assert!(stdout.contains(line), "no '{line}' in {stdout}");
+    }
+    // The six-position residual and the gyro bias spread are figures of the measured counts.
+    for (key, si) in [
+        ("residual_rms_mps2", "m/s^2"),
+        ("bias_spread_rad_s", "rad/s"),
+    ] {
+        let line = stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{key} = ")))
+            .unwrap_or_else(|| panic!("no {key} in {stdout}"));
+        assert!(
+            line.ends_with(&format!(
+                "(in raw counts (unit unknown), not {si}: computed on the measured values)"
+            )),
+            "{line}"
+        );
+    }
+    assert!(!stdout.contains("bias, in m/s^2"), "{stdout}");
+    assert!(!stdout.contains("bias, in rad/s"), "{stdout}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(
+        text.matches("\"measured_unit\": \"raw counts (unit unknown)\"")
+            .count(),
+        2,
+        "{text}"
+    );
+    let cal = from_json(&text).unwrap();
+    let a = cal.accelerometer.expect("accelerometer");
+    let g = cal.gyrometer.expect("gyrometer");
+    assert_eq!(a.measured_unit.as_deref(), Some(counts));
+    assert_eq!(g.measured_unit.as_deref(), Some(counts));
+    // T in counts per m/s^2: about 2048 counts per g (a 16-bit sensor at +-16 g) over 9.81 m/s^2.
+    assert!((a.model.t[(0, 0)] - 208.5).abs() < 1.0, "{}", a.model.t);
+    assert!(
+        a.meta.notes.contains("T is in counts per m/s^2"),
+        "{}",
+        a.meta.notes
+    );
+
+    // The gyrometer alone, with that accelerometer (counts) and a simulated magnetometer (uT) brought by --with.
+    let mut prior = CalibrationSet {
+        accelerometer: Some(a.clone()),
+        ..Default::default()
+    };
+    prior.set(SensorCalibration::new(
+        SensorKind::Magnetometer,
+        sim(Scenario::Thesis631, 1).truth.distortions.mag,
+        CalibrationMeta::default(),
+    ));
+    let prior_path = tmp("imucal-prior.json");
+    std::fs::write(&prior_path, to_json(&prior)).unwrap();
+    let out = tmp("imucal-gyro.json");
+    let (ok, stdout, stderr) = run(
+        "gyro",
+        &fixture,
+        &[
+            "--out",
+            out.to_str().unwrap(),
+            "--variant",
+            "static-bias",
+            "--with",
+            prior_path.to_str().unwrap(),
+        ],
+    );
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("measured in raw counts (unit unknown), true in rad/s"),
+        "{stdout}"
+    );
+    let cal = from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(
+        cal.gyrometer.unwrap().measured_unit.as_deref(),
+        Some(counts)
+    );
+    assert_eq!(cal.magnetometer.unwrap().measured_unit, None);
+    assert_eq!(cal.accelerometer.unwrap(), a);
+
+    // SI data: SI in the lines, no measured_unit in the file.
+    let s = sim(Scenario::StaticPoses { n: 12 }, 3);
+    let rec = tmp("si-poses.csv");
+    std::fs::write(&rec, write_csv(&s.recording)).unwrap();
+    let out = tmp("si-accel.json");
+    let (ok, stdout, stderr) = run("accel", &rec, &["--out", out.to_str().unwrap()]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("measured = T . true + bias, in m/s^2") && !stdout.contains("raw counts"),
+        "{stdout}"
+    );
+    assert!(!std::fs::read_to_string(&out)
+        .unwrap()
+        .contains("measured_unit"));
+}
