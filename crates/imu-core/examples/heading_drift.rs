@@ -239,6 +239,9 @@ fn xio(o: &TrackOptions) -> Result<(), String> {
     for (name, xio_m) in trials::XIO_LOOPS {
         let rec = trials::xio_walk(name)?;
         let t = track(&rec, None, o, &mut Silent).map_err(|e| e.to_string())?;
+        if env_f("STRIDES") == Some(1.0) {
+            print_strides(&t);
+        }
         println!(
             "x-io {name}: end point {:.3} m from the start (x-io {xio_m} m)",
             t.summary.end_to_start_m
@@ -263,19 +266,7 @@ fn xio(o: &TrackOptions) -> Result<(), String> {
             mag_diag(&rec, o)?;
         }
         if env_f("STRIDES") == Some(1.0) {
-            // Each stride's direction, deg, and the footfall's position, m.
-            let mids: Vec<usize> = t.footfalls.iter().map(|r| (r.start + r.end) / 2).collect();
-            for w in mids.windows(2) {
-                let d = (t.position_m[w[1]] - t.position_m[w[0]]).xy();
-                println!(
-                    "  stride at {:.1} s: {:+.1} deg, {:.2} m; at ({:.2}, {:.2})",
-                    t.t_s[w[1]],
-                    d.y.atan2(d.x).to_degrees(),
-                    d.norm(),
-                    t.position_m[w[1]].x,
-                    t.position_m[w[1]].y
-                );
-            }
+            print_strides(&t);
         }
         println!(
             "x-io {name}: {}; lateral deviation from the best straight line RMS {rms:.3} m, max {max:.3} m",
@@ -370,4 +361,20 @@ fn mag_diag(rec: &imu_core::Recording, o: &TrackOptions) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// Each stride's direction, deg, and the footfall's position, m (`STRIDES=1`).
+fn print_strides(t: &imu_core::navigation::position::Track) {
+    let mids: Vec<usize> = t.footfalls.iter().map(|r| (r.start + r.end) / 2).collect();
+    for w in mids.windows(2) {
+        let d = (t.position_m[w[1]] - t.position_m[w[0]]).xy();
+        println!(
+            "  stride at {:.1} s: {:+.1} deg, {:.2} m; at ({:.2}, {:.2})",
+            t.t_s[w[1]],
+            d.y.atan2(d.x).to_degrees(),
+            d.norm(),
+            t.position_m[w[1]].x,
+            t.position_m[w[1]].y
+        );
+    }
 }

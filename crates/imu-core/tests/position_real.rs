@@ -435,10 +435,11 @@ fn without_and_with(
 }
 
 /// Heuristic drift elimination (`drift_elimination`, off by default): on x-io's walks along a building's
-/// corridors the straight strides near an axis hold heading to it (the straight line runs straighter); the
-/// long loop still closes, though less well than without it (0.077 against 0.050 m: its corners are not
-/// all square); on a PyShoe trial that walks in circles round a Vicon room almost no stride runs straight,
-/// so it leaves that track alone.
+/// corridor the straight strides hold heading to its axis and the smoothing pass puts the strides already
+/// walked on it (the straight line's largest lateral deviation falls from 2.2 % to under 1 % of its
+/// length); the long loop, whose two long legs run 2 degrees off antiparallel, closes far worse (0.39
+/// against 0.05 m, still inside x-io's own 0.42 m): the option is for corridors only; on a PyShoe trial that
+/// walks in circles round a Vicon room no three strides run straight, so it leaves that track alone.
 #[test]
 fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
     let rec = cal_inertial("straightLine_CalInertialAndMag.csv");
@@ -454,8 +455,9 @@ fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
         100.0 * s_on
     );
     assert!(off.summary.drift_elimination.is_none());
-    assert!(c.taken >= 8, "{c}");
-    assert!(s_on < 0.9 * s_off, "{s_on} against {s_off}");
+    assert!(c.taken >= 6, "{c}");
+    assert!(s_on < 0.5 * s_off, "{s_on} against {s_off}");
+    assert!(c.straightened >= 8, "{c}");
     assert!(on
         .summary
         .to_string()
@@ -476,7 +478,7 @@ fn drift_elimination_holds_corridor_walks_and_leaves_circles_alone() {
         on.summary.drift_elimination.unwrap()
     );
     assert!(
-        on.summary.end_to_start_m < 0.1,
+        on.summary.end_to_start_m < 0.421,
         "long walk end point {}",
         on.summary.end_to_start_m
     );

@@ -8,8 +8,11 @@
 //! is not along dominant directions, which is why it only acts on strides that run straight (two in a row
 //! within `straight_rad`) inside a narrow band about the axes.
 //!
-//! The building's axes are not known to the track: the first straight stride pair sets them (its heading
-//! and every multiple of 90 degrees from it).
+//! The building's axes are not known to the track: the first straight stretch (`min_straight_strides`)
+//! sets them (its last stride's heading and every multiple of 90 degrees from it). Offline tracks then take
+//! a smoothing pass (`straighten`), our addition: the forward updates turn heading only from a stance on,
+//! while the strides already walked keep the error they were walked with; the pass turns them onto the
+//! axes as well.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -29,6 +32,9 @@ pub struct HdeOptions {
     pub straight_rad: f64,
     /// Strides shorter than this (stamping, turning on the spot) have no heading worth the name, m.
     pub min_stride_m: f64,
+    /// A stride is judged only once this many strides in a row (it included) walk straight: a corridor
+    /// is longer than a stride or two, and a curve back to the start may hold two strides alike (3).
+    pub min_straight_strides: usize,
     /// Standard deviation of the heading update, rad (2 deg): the stride heading's own scatter.
     pub sigma_rad: f64,
 }
@@ -39,6 +45,7 @@ impl Default for HdeOptions {
             band_rad: 10f64.to_radians(),
             straight_rad: 5f64.to_radians(),
             min_stride_m: 0.4,
+            min_straight_strides: 3,
             sigma_rad: 2f64.to_radians(),
         }
     }
@@ -49,12 +56,13 @@ impl Default for HdeOptions {
 pub enum HdeVerdict {
     /// Along an axis: the filter may take `measured_rad` (the stride's heading) against `axis_rad`.
     Along { axis_rad: f64, measured_rad: f64 },
-    /// The first straight stride pair: its heading sets the axes, no update.
+    /// The first straight stretch: its heading sets the axes, no update.
     SetsAxes,
     /// Shorter than `min_stride_m` from the last stance that ended a stride (or the first stance): the
     /// stride goes on.
     Short,
-    /// Not straight: its heading differs from the previous stride's by `straight_rad` or more.
+    /// Not straight: its heading differs from the previous stride's by `straight_rad` or more, or fewer
+    /// than `min_straight_strides` in a row are straight.
     Turning,
     /// Straight but outside the band about every axis.
     OffAxis,
@@ -69,14 +77,17 @@ pub struct HdeCounts {
     pub turning: usize,
     pub off_axis: usize,
     pub short: usize,
+    /// Strides along an axis that set the smoothing pass's correction (`straighten`; 0 forward-only).
+    #[serde(default)]
+    pub straightened: usize,
 }
 
 impl std::fmt::Display for HdeCounts {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} building-axis heading updates (heuristic drift elimination; {} strides turning, {} off every axis, {} too short)",
-            self.taken, self.turning, self.off_axis, self.short
+            "{} building-axis heading updates (heuristic drift elimination; {} strides turning, {} off every axis, {} too short; {} strides on an axis straighten the smoothed path)",
+            self.taken, self.turning, self.off_axis, self.short, self.straightened
         )
     }
 }
@@ -88,13 +99,17 @@ fn wrap(a: f64) -> f64 {
 }
 
 /// Follows the stances of one walk.
+/// Deviation from Borenstein: a Kalman heading update instead of his binary bias controller (the filter
+/// already carries the vertical bias and its covariance).
 #[derive(Debug, Clone, Default)]
 pub struct DriftElimination {
     opts: HdeOptions,
     /// Position at the previous stance's end, m.
     last_stance_m: Option<Vector3<f64>>,
-    /// Heading of the previous stride, rad (None after a short one).
+    /// Heading of the previous stride, rad.
     last_stride_rad: Option<f64>,
+    /// Strides in a row, the last included, each within `straight_rad` of the one before.
+    straight_run: usize,
     /// One of the building's axes, rad (the others are it plus multiples of 90 deg).
     axis_rad: Option<f64>,
     pub counts: HdeCounts,
@@ -131,7 +146,8 @@ impl DriftElimination {
         let heading = s.y.atan2(s.x);
         let before = self.last_stride_rad.replace(heading);
         let straight = before.is_some_and(|b| wrap(heading - b).abs() < self.opts.straight_rad);
-        if !straight {
+        self.straight_run = if straight { self.straight_run + 1 } else { 1 };
+        if self.straight_run < self.opts.min_straight_strides.max(2) {
             self.counts.turning += 1;
             return HdeVerdict::Turning;
         }
@@ -153,6 +169,70 @@ impl DriftElimination {
     }
 }
 
+/// The smoothing pass over a finished track (offline tracks, after the forward filter's updates and the
+/// RTS pass): its strides are judged again, and each one along an axis gives the heading error left at
+/// its middle, delta_i = stride heading - axis; delta(t) is interpolated linearly between them (held
+/// before the first and after the last) and every step of the path, p_k - p_k-1, is turned about the
+/// vertical by -delta at the step's middle. The forward updates can only turn the heading from a stance on; this puts
+/// the strides already walked on the axis too. Returns how many strides set the correction.
+pub fn straighten(
+    t_s: &[f64],
+    position_m: &mut [Vector3<f64>],
+    stance: &[bool],
+    opts: &HdeOptions,
+) -> usize {
+    let n = t_s.len().min(position_m.len()).min(stance.len());
+    let mut judge = DriftElimination::new(*opts);
+    let mut knots: Vec<(f64, f64)> = Vec::new();
+    let mut anchor_t: Option<f64> = None;
+    for k in 0..n {
+        let ends = stance[k] && !stance.get(k + 1).copied().unwrap_or(false);
+        if !ends {
+            continue;
+        }
+        let verdict = judge.stance(&position_m[k]);
+        if verdict == HdeVerdict::Short {
+            anchor_t.get_or_insert(t_s[k]);
+            continue;
+        }
+        if let (
+            HdeVerdict::Along {
+                axis_rad,
+                measured_rad,
+            },
+            Some(t0),
+        ) = (verdict, anchor_t)
+        {
+            knots.push((0.5 * (t0 + t_s[k]), wrap(measured_rad - axis_rad)));
+        }
+        anchor_t = Some(t_s[k]);
+    }
+    if knots.is_empty() {
+        return 0;
+    }
+    let delta = |t: f64| -> f64 {
+        let i = knots.partition_point(|&(tk, _)| tk <= t);
+        if i == 0 {
+            knots[0].1
+        } else if i == knots.len() {
+            knots[knots.len() - 1].1
+        } else {
+            let ((ta, da), (tb, db)) = (knots[i - 1], knots[i]);
+            da + (db - da) * (t - ta) / (tb - ta)
+        }
+    };
+    let mut prev = position_m[0];
+    for k in 1..n {
+        let step = position_m[k] - prev;
+        prev = position_m[k];
+        // The step from k-1 to k, turned by the correction at its middle.
+        let (s, c) = (-delta(0.5 * (t_s[k - 1] + t_s[k]))).sin_cos();
+        let turned = Vector3::new(c * step.x - s * step.y, s * step.x + c * step.y, step.z);
+        position_m[k] = position_m[k - 1] + turned;
+    }
+    knots.len()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -171,58 +251,133 @@ mod tests {
     #[test]
     fn straight_strides_near_an_axis_are_taken_turns_and_diagonals_are_not() {
         let mut hde = DriftElimination::new(HdeOptions::default());
-        // Corridor east at 20 deg (sets the axes), a drift to 23 deg, a turn left, north (110 deg),
-        // then a diagonal at 65 deg (45 deg off both axes).
+        // Corridor east at about 20 deg (three straight strides set the axes), a drift to 23 deg, a turn
+        // left, north (110 deg: three straight again), then a diagonal at 65 deg (45 deg off both axes).
         let v = walk(
             &mut hde,
-            &[20.0, 20.5, 23.0, 60.0, 110.0, 111.0, 65.0, 66.0],
+            &[
+                20.0, 20.5, 20.2, 23.0, 60.0, 110.0, 111.0, 110.5, 65.0, 66.0, 65.5,
+            ],
         );
         assert_eq!(v[0], HdeVerdict::Short);
         assert_eq!(v[1], HdeVerdict::Turning); // no stride before it
-        assert_eq!(v[2], HdeVerdict::SetsAxes);
-        match v[3] {
+        assert_eq!(v[2], HdeVerdict::Turning); // two in a row are not yet a corridor
+        assert_eq!(v[3], HdeVerdict::SetsAxes);
+        match v[4] {
             HdeVerdict::Along {
                 axis_rad,
                 measured_rad,
             } => {
-                assert!((axis_rad.to_degrees() - 20.5).abs() < 1e-9);
+                assert!((axis_rad.to_degrees() - 20.2).abs() < 1e-9);
                 assert!((measured_rad.to_degrees() - 23.0).abs() < 1e-9);
             }
             other => panic!("{other:?}"),
         }
-        assert_eq!(v[4], HdeVerdict::Turning);
-        assert_eq!(v[5], HdeVerdict::Turning);
-        match v[6] {
+        for i in [5, 6, 7] {
+            assert_eq!(v[i], HdeVerdict::Turning, "stride {i}");
+        }
+        match v[8] {
             HdeVerdict::Along { axis_rad, .. } => {
-                assert!((axis_rad.to_degrees() - 110.5).abs() < 1e-9)
+                assert!((axis_rad.to_degrees() - 110.2).abs() < 1e-9)
             }
             other => panic!("{other:?}"),
         }
-        assert_eq!(v[7], HdeVerdict::Turning);
-        assert_eq!(v[8], HdeVerdict::OffAxis);
+        assert_eq!(v[9], HdeVerdict::Turning);
+        assert_eq!(v[10], HdeVerdict::Turning);
+        assert_eq!(v[11], HdeVerdict::OffAxis);
         assert_eq!(
             hde.counts,
             HdeCounts {
                 taken: 0,
-                turning: 4,
+                turning: 7,
                 off_axis: 1,
-                short: 1
+                short: 1,
+                straightened: 0
             }
         );
     }
 
     #[test]
+    fn a_stride_too_short_does_not_break_a_corridor() {
+        let mut hde = DriftElimination::new(HdeOptions::default());
+        let mut p = Vector3::zeros();
+        hde.stance(&p);
+        let mut verdicts = Vec::new();
+        for k in 0..4 {
+            p.x += 0.7;
+            verdicts.push(hde.stance(&p));
+            if k == 1 {
+                // The same stance seen as a second still run 2 cm on.
+                p.x += 0.02;
+                verdicts.push(hde.stance(&p));
+            }
+        }
+        assert_eq!(
+            verdicts,
+            [
+                HdeVerdict::Turning,
+                HdeVerdict::Turning,
+                HdeVerdict::Short,
+                HdeVerdict::SetsAxes,
+                HdeVerdict::Along {
+                    axis_rad: 0.0,
+                    measured_rad: 0.0
+                }
+            ]
+        );
+    }
+
+    #[test]
+    fn straighten_puts_a_drifting_corridor_walk_on_its_axis() {
+        // Twelve 0.7 m strides, 20 samples each, the last still; the heading drifts 0.5 deg per stride
+        // (the track curves), as a gyro bias would turn it.
+        let (per, strides) = (20, 12);
+        let mut t_s = vec![0.0];
+        let mut p = vec![Vector3::zeros()];
+        let mut stance = vec![true];
+        for i in 0..strides {
+            let a = (0.5 * i as f64).to_radians();
+            for j in 1..=per {
+                let q =
+                    *p.last().unwrap() + Vector3::new(a.cos(), a.sin(), 0.0) * (0.7 / per as f64);
+                p.push(q);
+                t_s.push(t_s.last().unwrap() + 0.05);
+                stance.push(j == per);
+            }
+        }
+        let heading = |p: &[Vector3<f64>], i: usize| {
+            let d = (p[(i + 1) * per] - p[i * per]).xy();
+            d.y.atan2(d.x).to_degrees()
+        };
+        assert!((heading(&p, 11) - heading(&p, 2) - 4.5).abs() < 1e-9);
+        let knots = straighten(&t_s, &mut p, &stance, &HdeOptions::default());
+        // Strides 1 and 2 make the first straight stretch with stride 0 (the axis: stride 2's 1.0 deg);
+        // strides 3..11 set the correction.
+        assert_eq!(knots, 9);
+        // Between knots (stride middles) the correction is the drift itself; the first and last knots'
+        // strides hold it constant over their outer half (0.0625 deg of the 0.5 deg per stride).
+        for i in 3..=11 {
+            let tol = if i == 3 || i == 11 { 0.07 } else { 1e-6 };
+            assert!(
+                (heading(&p, i) - 1.0).abs() < tol,
+                "stride {i}: {}",
+                heading(&p, i)
+            );
+        }
+    }
+
+    #[test]
     fn axes_wrap_across_the_half_turn() {
         let mut hde = DriftElimination::new(HdeOptions::default());
-        // Westward at 178 deg, then -179 deg (3 deg further on): the same axis across +-180.
-        let v = walk(&mut hde, &[178.0, 178.0, -179.0]);
-        match v[3] {
+        // Westward at 178.5 deg, then -179 deg (2.5 deg further on): the same axis across +-180.
+        let v = walk(&mut hde, &[178.0, 178.0, 178.5, -179.0]);
+        match v[4] {
             HdeVerdict::Along {
                 axis_rad,
                 measured_rad,
             } => {
-                assert!((wrap(measured_rad - axis_rad).to_degrees() - 3.0).abs() < 1e-9);
-                assert!((wrap(axis_rad - 178f64.to_radians())).abs() < 1e-9);
+                assert!((wrap(measured_rad - axis_rad).to_degrees() - 2.5).abs() < 1e-9);
+                assert!((wrap(axis_rad - 178.5f64.to_radians())).abs() < 1e-9);
             }
             other => panic!("{other:?}"),
         }

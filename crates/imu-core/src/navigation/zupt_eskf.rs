@@ -17,7 +17,7 @@
 //! the sparsity of Phi and H (unit rows), so it runs well over 1000 times faster than real time.
 
 pub use crate::io::gyro_stamp::GyroStamp;
-use crate::navigation::drift_elimination::{DriftElimination, HdeVerdict};
+use crate::navigation::drift_elimination::{straighten, DriftElimination, HdeVerdict};
 pub use crate::navigation::drift_elimination::{HdeCounts, HdeOptions};
 pub use crate::navigation::error_state::Cov15;
 use crate::navigation::error_state::{
@@ -747,6 +747,11 @@ pub fn run(
     }
     if let Some(h) = hde {
         out.drift_elimination = h.counts;
+        if opts.smooth {
+            // Offline: the strides already walked go onto the axes too (`drift_elimination::straighten`).
+            out.drift_elimination.straightened =
+                straighten(t_s, &mut out.position_m, stance, h.opts());
+        }
     }
     if opts.smooth {
         if !report(n) {
