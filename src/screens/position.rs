@@ -3,7 +3,9 @@
 //! integration) or the zero-velocity-aided filter (ZUPT), or the plain double integration of
 //! `dead_reckoning` with the gravity-removed acceleration shown; x/y/z against time, the path in the
 //! horizontal plane, distance travelled, end-to-start gap and the drift budget. The thesis pipeline and
-//! the filter run in the worker (`Track` job, `position_jobs`) with a progress bar and Cancel.
+//! the filter run in the worker (`Track` job, `position_jobs`) with a progress bar and Cancel. A tick holds
+//! the filter's heading to the building's axes (heuristic drift elimination, off by default). The plots
+//! appear with the first track (no empty frames before).
 
 use std::sync::Arc;
 
@@ -21,6 +23,10 @@ use super::position_state::{algo_label, use_position_state, Computed};
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
 use crate::state::use_app_state;
 use crate::worker::client::measured;
+
+/// What the screen says before a track exists (no empty plot frames are shown).
+const PLACEHOLDER: &str =
+    "Press Compute to track the current recording: its position, path and velocity plots appear here.";
 
 fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
@@ -40,6 +46,9 @@ pub fn PositionScreen() -> impl IntoView {
         ps.truth,
         ps.job,
     );
+    let hold_heading = ps.hold_heading;
+    // Whether a track is shown (the plots exist only then).
+    let has_track = Memo::new(move |_| result.with(|r| matches!(r, Some(Ok(_)))));
     let set_result = move |r| result.set(r);
     // Sets the result and, where the recording's file carried ground truth, compares the track with it.
     let finish = move |r: Result<PositionResult, String>| {
@@ -105,10 +114,11 @@ pub fn PositionScreen() -> impl IntoView {
         };
         // The gyro samples are read as the recording's source declares them (`provenance::gyro_stamp`).
         let board = state.recording_board.get_untracked();
+        let hold = ps.hold_heading.get_untracked();
         let track = measured("imu-lab:job-build", || {
             state
                 .recording
-                .with_value(|rec| track_job(rec, cal, method, hand_held, threshold, &board))
+                .with_value(|rec| track_job(rec, cal, method, hand_held, threshold, &board, hold))
         });
         let track = match track {
             Ok(j) => j,
@@ -209,9 +219,7 @@ pub fn PositionScreen() -> impl IntoView {
     });
 
     let summary = move || match result.get() {
-        None => {
-            view! { <p class="hint">"Press Compute to track the current recording."</p> }.into_any()
-        }
+        None => view! { <p class="hint" id="position-placeholder">{PLACEHOLDER}</p> }.into_any(),
         Some(Err(e)) => view! { <p class="error" role="alert">{e}</p> }.into_any(),
         Some(Ok(d)) => {
             let duration = d.t_s.last().unwrap_or(&0.0) - d.t_s.first().unwrap_or(&0.0);
@@ -285,6 +293,17 @@ pub fn PositionScreen() -> impl IntoView {
                 <button id="position-compute" disabled=move || job.running.get() on:click=compute>"Compute"</button>
                 {job.progress_view("position", move |e| set_result(Some(Err(e))))}
             </div>
+            <div class="hold-heading">
+                <input id="position-hold-heading" type="checkbox" aria-describedby="position-hold-heading-help"
+                    prop:checked=move || hold_heading.get()
+                    disabled=move || algo.get() != Algo::Zupt
+                    on:change=move |ev| hold_heading.set(event_target_checked(&ev)) />
+                <label for="position-hold-heading">" Hold heading to the building's corridors (heuristic drift elimination)"</label>
+                <p class="hint" id="position-hold-heading-help">
+                    "Straight strides within 10 deg of a building axis (set by the first straight stretch, every 90 deg from it) "
+                    "pull heading onto it; it bends any walk that is not along corridors: leave it off there. ZUPT filter only."
+                </p>
+            </div>
             <p class="hint calibration-use" id="position-calibration">{move || {
                 let u = state.recording_use();
                 if u.why.is_empty() { "data: raw (no calibration selected in the Library)".to_string() } else { format!("data: {}: {}", u.label, u.why) }
@@ -294,12 +313,16 @@ pub fn PositionScreen() -> impl IntoView {
             {move || units_warning().map(|w| view! { <p class="warning" id="position-units" role="status">{w}</p> })}
             {move || mode_reason.get().map(|r| view! { <p class="hint" id="position-mode-reason">{r}</p> })}
             {summary}
-            <div class="plots">
-                <PlotCanvas id="position-xyz" node_ref=pos />
-                <PlotCanvas id="position-path" node_ref=path height=320 />
-                <PlotCanvas id="position-velocity" node_ref=vel />
-                {move || (algo.get() == Algo::Plain).then(|| view! { <PlotCanvas id="position-acc" node_ref=acc /> })}
-            </div>
+            // No empty frames before a track exists: the plots come with the first result (the draw effect
+            // follows the canvases' node refs, so it draws once they are mounted).
+            {move || has_track.get().then(|| view! {
+                <div class="plots">
+                    <PlotCanvas id="position-xyz" node_ref=pos />
+                    <PlotCanvas id="position-path" node_ref=path height=320 />
+                    <PlotCanvas id="position-velocity" node_ref=vel />
+                    {move || (algo.get() == Algo::Plain).then(|| view! { <PlotCanvas id="position-acc" node_ref=acc /> })}
+                </div>
+            })}
         </section>
     }
 }

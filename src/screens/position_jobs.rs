@@ -3,6 +3,7 @@
 //! is cheap enough for the page itself. Plain data, tested natively.
 
 use imu_core::calibration::CalibrationSet;
+use imu_core::navigation::drift_elimination::HdeOptions;
 use imu_core::navigation::position::{TrackMethod, TrackOptions};
 use imu_core::Recording;
 use nalgebra::Vector3;
@@ -102,7 +103,9 @@ pub fn parse_threshold(text: &str) -> Result<Option<f64>, String> {
 /// detector's gamma (an override; `None` chooses it from the recording). `board`: where the recording
 /// came from (`AppState::recording_board`), whose declared gyro sample convention the filter reads
 /// (`provenance::gyro_stamp`: x-io and the firmware board point samples, PyShoe and the simulated board
-/// interval means; a source that does not say, the filter's fallback).
+/// interval means; a source that does not say, the filter's fallback). `hold_heading`: heuristic drift
+/// elimination (Borenstein 2009, `imu_core::navigation::drift_elimination`, its default bands: a straight
+/// stride within 10 deg of a building axis pulls heading onto it), off unless the user ticks it.
 pub fn track_job(
     rec: &Recording,
     calibration: Option<CalibrationSet>,
@@ -110,6 +113,7 @@ pub fn track_job(
     hand_held: bool,
     threshold: Option<f64>,
     board: &str,
+    hold_heading: bool,
 ) -> Result<Job, String> {
     if rec.is_empty() {
         return Err(EMPTY.into());
@@ -123,6 +127,7 @@ pub fn track_job(
     if threshold.is_some() {
         options.threshold = threshold;
     }
+    options.drift_elimination = hold_heading.then(HdeOptions::default);
     let options = options.declared_by(crate::provenance::gyro_stamp(board));
     Ok(Job::Track {
         recording: RecordingData::from(rec),
@@ -236,7 +241,16 @@ mod tests {
     fn a_track_job_round_trips_through_the_worker_code() {
         let rec = push();
         for algo in [Algo::Zupt, Algo::Thesis] {
-            let job = track_job(&rec, None, algo.track_method().unwrap(), true, None, SIM).unwrap();
+            let job = track_job(
+                &rec,
+                None,
+                algo.track_method().unwrap(),
+                true,
+                None,
+                SIM,
+                false,
+            )
+            .unwrap();
             let Job::Track { options, .. } = &job else {
                 panic!("{job:?}")
             };
@@ -284,7 +298,16 @@ mod tests {
         }
         let rec = push();
         let run_as = |hand_held: bool, threshold: Option<f64>| {
-            let job = track_job(&rec, None, TrackMethod::Zupt, hand_held, threshold, SIM).unwrap();
+            let job = track_job(
+                &rec,
+                None,
+                TrackMethod::Zupt,
+                hand_held,
+                threshold,
+                SIM,
+                false,
+            )
+            .unwrap();
             track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
         };
         let run = |threshold: Option<f64>| run_as(false, threshold);
@@ -336,6 +359,7 @@ mod tests {
             true,
             None,
             SIM,
+            false,
         )
         .unwrap_err();
         assert!(e.contains("recording is empty"), "{e}");
@@ -399,19 +423,28 @@ mod tests {
         };
         let (walk, board) = fixture("xio-gait/short_walk.csv");
         assert_eq!(board, "x-io NGIMU file");
-        let job = track_job(&walk, None, TrackMethod::Zupt, false, None, &board).unwrap();
+        let job = track_job(&walk, None, TrackMethod::Zupt, false, None, &board, false).unwrap();
         assert_eq!(stamp(&job), Some(GyroStamp::Instant));
         let declared = gap(job);
-        let job = track_job(&walk, None, TrackMethod::Zupt, false, None, "my phone").unwrap();
+        let job = track_job(
+            &walk,
+            None,
+            TrackMethod::Zupt,
+            false,
+            None,
+            "my phone",
+            false,
+        )
+        .unwrap();
         assert_eq!(stamp(&job), None);
         let untold = gap(job);
         assert!((declared - 0.0287).abs() < 0.001, "declared: {declared} m");
         assert!((untold - 0.0479).abs() < 0.001, "untold: {untold} m");
 
         let (trial, board) = fixture("pyshoe-vicon/2017-11-22-11-48-35.csv");
-        let job = track_job(&trial, None, TrackMethod::Zupt, false, None, &board).unwrap();
+        let job = track_job(&trial, None, TrackMethod::Zupt, false, None, &board, false).unwrap();
         assert_eq!(stamp(&job), Some(GyroStamp::IntervalMean));
-        let untold = track_job(&trial, None, TrackMethod::Zupt, false, None, "").unwrap();
+        let untold = track_job(&trial, None, TrackMethod::Zupt, false, None, "", false).unwrap();
         let (a, b) = (
             track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap(),
             track_result(run_job(untold, &mut |_: f64, _: &str| true).unwrap()).unwrap(),
@@ -419,10 +452,74 @@ mod tests {
         assert_eq!(a.position_m, b.position_m, "PyShoe's track moved");
 
         let rec = push();
-        let sim = track_job(&rec, None, TrackMethod::Zupt, true, None, SIM).unwrap();
+        let sim = track_job(&rec, None, TrackMethod::Zupt, true, None, SIM, false).unwrap();
         assert_eq!(stamp(&sim), Some(GyroStamp::IntervalMean));
         let fw = crate::provenance::serial_board(&imu_wire::config::Config::default());
-        let fw = track_job(&rec, None, TrackMethod::Zupt, true, None, &fw).unwrap();
+        let fw = track_job(&rec, None, TrackMethod::Zupt, true, None, &fw, false).unwrap();
         assert_eq!(stamp(&fw), Some(GyroStamp::Instant));
+    }
+    /// RMS distance of the horizontal path from its best straight line (the principal axis through its
+    /// centroid), m.
+    fn lateral_rms_m(p: &[Vector3<f64>]) -> f64 {
+        let n = p.len() as f64;
+        let (cx, cy) = p
+            .iter()
+            .fold((0.0, 0.0), |(x, y), q| (x + q.x / n, y + q.y / n));
+        let (sxx, syy, sxy) = p.iter().fold((0.0, 0.0, 0.0), |(a, b, c), q| {
+            let (dx, dy) = (q.x - cx, q.y - cy);
+            (a + dx * dx / n, b + dy * dy / n, c + dx * dy / n)
+        });
+        // The smaller eigenvalue of the 2x2 covariance is the mean squared deviation across the line.
+        let minor = 0.5 * (sxx + syy) - (0.25 * (sxx - syy).powi(2) + sxy * sxy).sqrt();
+        minor.max(0.0).sqrt()
+    }
+
+    /// The "hold heading to the building's corridors" tick reaches the worker's track: on x-io's corridor
+    /// walk (straightLine, imported as the page imports it) heuristic drift elimination takes building-axis
+    /// heading updates, the summary counts them and says heading is held to the first straight stretch's
+    /// axes; unticked, the job carries no drift elimination and the summary says nothing of it.
+    #[test]
+    fn the_heading_hold_tick_turns_drift_elimination_on_in_the_track() {
+        use imu_core::io::import::import_any;
+        let path = format!(
+            "{}/tests/fixtures/xio-gait/straightLine_CalInertialAndMag.csv",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let bytes = std::fs::read(&path).unwrap();
+        let imported = import_any(&path, &bytes).unwrap();
+        let board = crate::provenance::file_source(imported.format, &bytes);
+        let rec = imported.recording;
+        let run = |hold: bool| {
+            let job = track_job(&rec, None, TrackMethod::Zupt, false, None, &board, hold).unwrap();
+            let Job::Track { options, .. } = &job else {
+                panic!("{job:?}")
+            };
+            assert_eq!(options.drift_elimination, hold.then(HdeOptions::default));
+            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
+        };
+        let held = run(true);
+        let updates: usize = held
+            .summary
+            .split(" building-axis heading updates")
+            .next()
+            .and_then(|s| s.rsplit(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no update count in {}", held.summary));
+        assert!(updates > 0, "{}", held.summary);
+        assert!(
+            held.summary
+                .contains("held to the first straight stretch's axes"),
+            "{}",
+            held.summary
+        );
+        let free = run(false);
+        assert!(!free.summary.contains("building-axis"), "{}", free.summary);
+        // The walk is one straight corridor: held to its axis, the path strays less from its best straight
+        // line (this fit: 0.137 m RMS free, as the README says, 0.128 m held).
+        let (h, f) = (
+            lateral_rms_m(&held.position_m),
+            lateral_rms_m(&free.position_m),
+        );
+        assert!(h < f, "lateral RMS held {h:.3} m, free {f:.3} m");
     }
 }

@@ -1,7 +1,7 @@
 //! The Position screen's state, held by the app (provided as a context by `app::App`) rather than by the
 //! screen, as the Calibrate screen's is (`calibrate_state`): leaving Position and coming back keeps the
-//! method, mounting, threshold, calibration choice, result and a running track, and the method shown is the
-//! method that runs (issue 18 items 1 and 4).
+//! method, mounting, threshold, heading hold, calibration choice, result and a running track, and the method
+//! shown is the method that runs (issue 18 items 1 and 4).
 
 use std::sync::Arc;
 
@@ -31,6 +31,9 @@ pub struct PositionState {
     pub mode_reason: RwSignal<Option<String>>,
     /// The stance threshold box: empty chooses it from the recording.
     pub threshold_text: RwSignal<String>,
+    /// "Hold heading to the building's corridors": heuristic drift elimination (Borenstein 2009,
+    /// `imu_core::navigation::drift_elimination`) in the track; off by default.
+    pub hold_heading: RwSignal<bool>,
     pub result: RwSignal<Option<Result<Arc<PositionResult>, String>>>,
     /// The track against the file's ground truth (PyShoe trials), scored as its source scores.
     pub truth: RwSignal<Option<Result<Arc<TruthComparison>, String>>>,
@@ -46,6 +49,7 @@ impl PositionState {
             mode: RwSignal::new("auto".into()),
             mode_reason: RwSignal::new(None),
             threshold_text: RwSignal::new(String::new()),
+            hold_heading: RwSignal::new(false),
             result: RwSignal::new(None),
             truth: RwSignal::new(None),
             computed: RwSignal::new(None),
