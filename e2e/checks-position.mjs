@@ -1,10 +1,11 @@
 // End-to-end checks of the Position screen (issue 12 item 1): the mounting is chosen from the recording
 // (a foot-mounted walk file is tracked as a walk, not as a board pushed on a table), the choice is said in a
-// sentence, and the user can override it.
+// sentence, and the user can override it. Before a track exists the screen shows no empty plot frames; the
+// "hold heading to the building's corridors" tick (heuristic drift elimination) reaches the track.
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
 // Runs on a page of its own.
 
-import { openPage } from './harness.mjs';
+import { openPage, fitsPhone } from './harness.mjs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -14,6 +15,8 @@ const WALK = path.join(here, '..', 'tests', 'fixtures', 'xio-gait', 'short_walk.
 // on it is 0.029 m (tests/fixtures/pyshoe-vicon/trials.json, threshold tuned on this trial's truth).
 const TRIAL = path.join(here, '..', 'tests', 'fixtures', 'pyshoe-vicon', '2017-11-22-11-48-35.csv');
 const PYSHOE_BEST_M = 0.029;
+// x-io's corridor walk: one straight stretch there and back, where drift elimination takes building-axis updates.
+const LINE = path.join(here, '..', 'tests', 'fixtures', 'xio-gait', 'straightLine_CalInertialAndMag.csv');
 const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 
 export async function runPositionChecks(h) {
@@ -41,6 +44,31 @@ export async function runPositionChecks(h) {
       gap: at('end to start'),
     };
   };
+
+  await check('Position 11: before Compute no empty plot frame is shown, one sentence says where the plots come; the heading-hold tick is off, labelled, keyboard-operable and fits 390 px', async () => {
+    await page.click('#tab-position');
+    await page.waitForSelector('#position-compute', { timeout: 10000 });
+    const frames = await page.locator('.screen.position canvas, .screen.position figure.plot').count();
+    assert(frames === 0, `${frames} plot canvases or frames before any track`);
+    const hint = await page.locator('#position-placeholder').innerText();
+    assert(/Press Compute/.test(hint) && /plots appear here/.test(hint), hint);
+    const box = page.locator('#position-hold-heading');
+    assert(!(await box.isChecked()), 'the heading hold is on by default');
+    // Its name comes from its <label for>, its help from aria-describedby.
+    const byLabel = page.getByLabel("Hold heading to the building's corridors (heuristic drift elimination)");
+    assert((await byLabel.count()) === 1 && (await byLabel.getAttribute('id')) === 'position-hold-heading', 'the label does not name the tick');
+    const help = await page.locator(`#${await box.getAttribute('aria-describedby')}`).innerText();
+    assert(/within 10 deg of a building axis/.test(help) && /bends any walk that is not along corridors/.test(help), help);
+    // By keyboard: the Space key ticks and unticks it.
+    await box.focus();
+    await page.keyboard.press('Space');
+    assert(await box.isChecked(), 'Space did not tick it');
+    await page.keyboard.press('Space');
+    assert(!(await box.isChecked()), 'Space did not untick it');
+    const phone = await fitsPhone(page, '.screen.position .hold-heading');
+    assert(phone.ok, `at 390 px: ${JSON.stringify(phone.fit)}`);
+    return `no plot frame before Compute ("${hint}"); tick off, labelled, Space toggles, fits 390 px (${JSON.stringify(phone.fit)})`;
+  });
 
   let auto;
   await check('Position 1: a foot-mounted walk file is tracked as foot-mounted by default, and says why', async () => {
@@ -127,6 +155,48 @@ export async function runPositionChecks(h) {
     await waitFor(async () => (await page.locator('#position-truth').count()) === 0
       && (await page.locator('#position-summary').count()) > 0, 60000, 'no truth line for a file without truth');
     return `${line.slice(0, 160)}`;
+  });
+
+  await check("Position 11: ticked, the heading hold takes building-axis heading updates on x-io's corridor walk (and the plots come with the track); unticked, the summary says nothing of it; the tick stays across tabs", async () => {
+    await page.click('#tab-live');
+    await page.selectOption('#source-kind', 'file');
+    await page.setInputFiles('#recording-import', LINE);
+    await waitFor(async () => /file: straightLine_CalInertialAndMag\.csv/.test(await page.locator('#source-name').innerText()),
+      20000, 'the corridor walk imported');
+    await page.click('#tab-position');
+    await page.selectOption('#position-method', 'zupt');
+    await page.selectOption('#position-mode', 'foot');
+    // Tracks and returns the summary line once it differs from what was shown before.
+    const track = async () => {
+      const before = await page.locator('#position-summary-line').innerText().catch(() => '');
+      await page.click('#position-compute');
+      return waitFor(async () => {
+        if (await page.locator('#position-progress').count()) return '';
+        const l = await page.locator('#position-summary-line').innerText().catch(() => '');
+        return l && l !== before ? l : '';
+      }, 60000, 'the corridor walk tracked');
+    };
+    await page.check('#position-hold-heading');
+    // Away and back: the tick is kept, as the method, mounting and threshold are.
+    await page.click('#tab-library');
+    await page.click('#tab-position');
+    assert(await page.locator('#position-hold-heading').isChecked(), 'the tick went on a tab change');
+    const held = await track();
+    const updates = num(held.match(/(\d+) building-axis heading updates \(heuristic drift elimination;/)?.[1]);
+    assert(updates > 0, `held: ${held.slice(-300)}`);
+    assert(/heading: held to the first straight stretch's axes/.test(held), held.slice(-200));
+    await page.waitForTimeout(300);
+    const plots = await page.locator('.screen.position canvas').evaluateAll((c) => c.map((x) => x.id));
+    assert(['position-xyz', 'position-path', 'position-velocity'].every((id) => plots.includes(id)), `plots after the track: ${plots}`);
+    await page.uncheck('#position-hold-heading');
+    const free = await track();
+    assert(!/building-axis|heuristic drift elimination/.test(free), `unticked: ${free.slice(-300)}`);
+    // The thesis pipeline has no heading filter to hold: the tick is not offered there.
+    await page.selectOption('#position-method', 'thesis');
+    assert(await page.locator('#position-hold-heading').isDisabled(), 'the tick is offered for the thesis pipeline');
+    await page.selectOption('#position-method', 'zupt');
+    await page.selectOption('#position-mode', 'auto');
+    return `ticked: ${held.match(/\d+ building-axis heading updates \([^)]*\)/)[0]}; unticked: none said; plots ${plots.join(', ')}`;
   });
   await page.close();
 }
