@@ -19,6 +19,7 @@ mod heading;
 #[path = "common/pyshoe_trials.rs"]
 mod trials;
 
+use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
 use imu_core::navigation::position::{track, TrackOptions};
 use imu_core::navigation::pyshoe_score::{score, PyShoeScore};
@@ -509,14 +510,22 @@ fn main() {
             median(&mut ls.clone())
         );
     }
-    // x-io's closed loops with the code defaults.
+    // x-io's closed loops with the code defaults, the gyro read as x-io's formats declare (point samples,
+    // as `imu-lab track` and the page read them), and with heuristic drift elimination added.
+    let xio_defaults = TrackOptions::default().declared_by(Some(GyroStamp::Instant));
     for (name, xio_m) in trials::XIO_LOOPS {
         let rec = trials::xio_walk(name).expect("x-io fixture");
-        let t = track(&rec, None, &TrackOptions::default(), &mut Silent).expect("a track");
+        let t = track(&rec, None, &xio_defaults, &mut Silent).expect("a track");
+        let hde = TrackOptions {
+            drift_elimination: Some(Default::default()),
+            ..xio_defaults
+        };
+        let th = track(&rec, None, &hde, &mut Silent).expect("a track");
         let end = t.position_m.last().expect("samples") - t.position_m[0];
         println!(
-            "x-io {name}: end point {:.3} m from the start (x-io {xio_m} m), {} stances, {}",
+            "x-io {name}: end point {:.3} m from the start (x-io {xio_m} m; {:.3} m with drift elimination), {} stances, {}",
             end.norm(),
+            th.summary.end_to_start_m,
             t.summary.stance_periods,
             t.summary
                 .threshold
@@ -525,8 +534,9 @@ fn main() {
         );
     }
     // x-io's CalInertialAndMag walks (calibrated magnetometer): the straight line's lateral deviation
-    // from its best straight line, the climbs, with the magnetometer off (the default) and on.
-    println!("| x-io walk | magnetometer | end point m | climb m | lateral RMS m | lateral max m | heading updates |");
+    // from its best straight line, the climbs, with the magnetometer off (the default) and on, and with
+    // heuristic drift elimination (off by default).
+    println!("| x-io walk | magnetometer / drift elimination | end point m | climb m | lateral RMS m | lateral max m | heading updates |");
     println!("|---|---|---:|---:|---:|---:|---|");
     for name in [
         "straightLine_CalInertialAndMag.csv",
@@ -534,22 +544,27 @@ fn main() {
         "spiralStairs_CalInertialAndMag.csv",
     ] {
         let rec = trials::xio_cal_walk(name).expect("x-io fixture");
-        for mag in [false, true] {
+        for (mag, hde) in [(false, false), (true, false), (false, true)] {
             let o = TrackOptions {
                 magnetometer: Some(mag),
-                ..TrackOptions::default()
+                drift_elimination: hde.then(Default::default),
+                ..xio_defaults
             };
             let t = track(&rec, None, &o, &mut Silent).expect("a track");
             let (rms, max) = heading::lateral_deviation(&t.position_m);
             println!(
                 "| {name} | {} | {:.3} | {:.3} | {rms:.3} | {max:.3} | {} |",
-                if mag { "on" } else { "off" },
+                match (mag, hde) {
+                    (true, _) => "magnetometer on",
+                    (_, true) => "drift elimination on",
+                    _ => "off",
+                },
                 t.summary.end_to_start_m,
                 t.summary.climb_m,
-                if mag {
-                    t.summary.heading.to_string()
-                } else {
-                    "-".to_string()
+                match (mag, t.summary.drift_elimination) {
+                    (true, _) => t.summary.heading.to_string(),
+                    (_, Some(c)) => c.to_string(),
+                    _ => "-".to_string(),
                 }
             );
         }
