@@ -7,23 +7,15 @@
 //! counts per SI unit and its bias in counts; the values it corrects are SI. Plain data, tested natively.
 
 use imu_core::calibration::SensorKind;
-use imu_core::io::import::Format;
 
-/// The unit of values whose scale nobody stated.
-pub const RAW_COUNTS: &str = "raw counts (unit unknown)";
+/// The unit of values whose scale nobody stated (the core's, `imu_core::io::provenance::RAW_COUNTS`, which
+/// the CLI prints).
+pub use imu_core::io::provenance::RAW_COUNTS;
 
-/// The board name (`provenance::file_source`) of an imucal annotated session, whose acc and gyr are raw counts.
-fn is_counts_board(board: &str) -> bool {
-    board.trim() == crate::provenance::file_source(Format::ImucalAnnotated, b"")
-}
-
-/// The unit of `kind`'s raw values in data from `board`.
+/// The unit of `kind`'s raw values in data from `board`: the core's rule
+/// (`imu_core::io::provenance::source_unit`), the one the CLI applies.
 pub fn raw_unit(board: &str, kind: SensorKind) -> &'static str {
-    if is_counts_board(board) && kind != SensorKind::Magnetometer {
-        RAW_COUNTS
-    } else {
-        kind.unit()
-    }
+    imu_core::io::provenance::source_unit(board, kind)
 }
 
 /// Whether `kind`'s raw values from `board` are in the sensor's SI unit.
@@ -89,6 +81,7 @@ pub fn tracking_units_warning(board: &str, cal_board: Option<&str>) -> Option<St
 #[cfg(test)]
 mod tests {
     use super::*;
+    use imu_core::io::import::Format;
 
     const IMUCAL: &str = "imucal annotated session file";
 
@@ -147,5 +140,24 @@ mod tests {
             .contains("raw counts (unit unknown)"));
         assert!(tracking_units_warning(IMUCAL, Some(IMUCAL)).is_none());
         assert!(tracking_units_warning("PyShoe trial file", None).is_none());
+        // The page's rule is the core's (the CLI's): every source, every sensor.
+        for board in [
+            IMUCAL,
+            "x-io NGIMU file",
+            "imucal Ferraris session file",
+            "simulated board (ideal sensors)",
+            "TM4C123 + CJMCU-10DOF",
+        ] {
+            for kind in [
+                SensorKind::Accelerometer,
+                SensorKind::Gyrometer,
+                SensorKind::Magnetometer,
+            ] {
+                assert_eq!(
+                    raw_unit(board, kind),
+                    imu_core::io::provenance::source_unit(board, kind)
+                );
+            }
+        }
     }
 }

@@ -11,6 +11,7 @@ use imu_core::calibration::CalibrationSet;
 use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::io::import::Format;
 use imu_core::io::provenance as core_provenance;
+use imu_core::simulation::Distortions;
 use imu_wire::config::Config;
 
 use crate::source::Distortion;
@@ -19,12 +20,15 @@ use crate::source::Distortion;
 /// it names a kind of board, so it is taken to belong to any firmware board.
 pub const GENERIC_BOARD: &str = core_provenance::FIRMWARE_BOARD;
 
-/// The simulated board with `distortion`: ideal sensors and the thesis's sensor errors are two boards.
+/// The simulated board with `distortion`: ideal sensors and the thesis's sensor errors are two boards. The
+/// name is the core's (`imu_core::io::provenance::simulated_board`), so the page, the CLI and exported files
+/// name the board alike.
 pub fn simulated_board(distortion: Distortion) -> String {
-    match distortion {
-        Distortion::Thesis => "simulated board (thesis's sensor errors, 6.3)".into(),
-        Distortion::None => "simulated board (ideal sensors)".into(),
-    }
+    let distortions = match distortion {
+        Distortion::Thesis => Distortions::thesis(),
+        Distortion::None => Distortions::none(),
+    };
+    core_provenance::simulated_board(&distortions)
 }
 
 /// Whether data from `board` has gyro samples that are mean rates over the interval before their time stamps:
@@ -43,9 +47,9 @@ pub fn gyro_stamp(board: &str) -> Option<GyroStamp> {
 }
 
 /// A firmware board as its config frame identifies it: firmware version, sensors that answered and the
-/// AK8963's fuse-ROM sensitivity adjustments (ASA, different from chip to chip).
+/// AK8963's fuse-ROM sensitivity adjustments (ASA, different from chip to chip); named by the core
+/// (`imu_core::io::provenance::firmware_board`).
 pub fn serial_board(c: &Config) -> String {
-    let [ma, mi, pa] = c.firmware_version;
     let names = [
         (imu_wire::config::SENSOR_MPU9250, "MPU-9250"),
         (imu_wire::config::SENSOR_AK8963, "AK8963"),
@@ -56,27 +60,17 @@ pub fn serial_board(c: &Config) -> String {
         .filter(|(bit, _)| c.sensors & bit != 0)
         .map(|(_, n)| *n)
         .collect();
-    format!(
-        "{GENERIC_BOARD}, firmware {ma}.{mi}.{pa}, {}, ASA {}/{}/{}",
-        sensors.join("+"),
-        c.asa[0],
-        c.asa[1],
-        c.asa[2]
-    )
+    core_provenance::firmware_board(c.firmware_version, &sensors, c.asa)
 }
 
-/// A firmware board before its config frame arrived.
+/// A firmware board before its config frame arrived (starts with the core's `SERIAL_BOARD`, which declares
+/// the firmware board's point samples).
 pub const SERIAL_UNIDENTIFIED: &str = "board on Web Serial (not identified yet: no config frame)";
 
 /// The source of an imported file: the board an imu-lab recording names in its `# source:` comment line,
-/// else the tool whose format it is.
+/// else the tool whose format it is (`imu_core::io::provenance::imported_source`, as the CLI writes it).
 pub fn file_source(format: Format, bytes: &[u8]) -> String {
-    if format == Format::Canonical {
-        if let Some(s) = stated_source(bytes) {
-            return s;
-        }
-    }
-    core_provenance::file_source(format)
+    core_provenance::imported_source(format, bytes)
 }
 
 /// The `# source: ...` line among the comment lines that open a recording CSV, if any.
@@ -273,6 +267,80 @@ mod tests {
         );
         // A source line after the header is data, not provenance.
         assert_eq!(stated_source(b"t_s,acc_x\n# source: x\n"), None);
+    }
+
+    /// The page names every board as the core does (the CLI's `imported_source` and the `# source:` line of a
+    /// converted file): one name per board, so a calibration made on the page belongs to the same board's
+    /// data read by the CLI, and the other way round.
+    #[test]
+    fn the_pages_board_names_are_the_cores() {
+        assert_eq!(
+            simulated_board(Distortion::Thesis),
+            core_provenance::SIMULATED_THESIS_BOARD
+        );
+        assert_eq!(
+            simulated_board(Distortion::None),
+            core_provenance::SIMULATED_IDEAL_BOARD
+        );
+        assert_eq!(
+            simulated_board(Distortion::Thesis),
+            core_provenance::simulated_board(&Distortions::thesis())
+        );
+        assert_eq!(
+            simulated_board(Distortion::None),
+            core_provenance::simulated_board(&Distortions::none())
+        );
+        // The firmware board: every combination of sensors that answered, two ASA triples.
+        for sensors in 0..8u8 {
+            for asa in [[176, 177, 165], [0, 255, 1]] {
+                let c = Config {
+                    firmware_version: [1, 2, 3],
+                    sensors,
+                    asa,
+                    ..Config::default()
+                };
+                let mut names = Vec::new();
+                if sensors & imu_wire::config::SENSOR_MPU9250 != 0 {
+                    names.push("MPU-9250");
+                }
+                if sensors & imu_wire::config::SENSOR_AK8963 != 0 {
+                    names.push("AK8963");
+                }
+                if sensors & imu_wire::config::SENSOR_BMP280 != 0 {
+                    names.push("BMP280");
+                }
+                assert_eq!(
+                    serial_board(&c),
+                    core_provenance::firmware_board([1, 2, 3], &names, asa)
+                );
+            }
+        }
+        assert!(SERIAL_UNIDENTIFIED.starts_with(core_provenance::SERIAL_BOARD));
+        assert_eq!(GENERIC_BOARD, core_provenance::FIRMWARE_BOARD);
+        // Every imported format, with and without a source line.
+        let csv = b"# source: x-io NGIMU file\nt_s,gyr_x\n0,0\n";
+        for format in [
+            Format::ImucalAnnotated,
+            Format::ImucalFerraris,
+            Format::XioCalInertialAndMag,
+            Format::XioNgimu,
+            Format::PyShoe,
+            Format::MotionCal,
+            Format::Canonical,
+        ] {
+            for bytes in [&b"t_s,gyr_x\n0,0\n"[..], &csv[..]] {
+                assert_eq!(
+                    file_source(format, bytes),
+                    core_provenance::imported_source(format, bytes),
+                    "{format:?}"
+                );
+            }
+            assert_eq!(
+                file_source(format, b""),
+                core_provenance::file_source(format)
+            );
+        }
+        assert_eq!(file_source(Format::Canonical, csv), "x-io NGIMU file");
     }
 
     /// Every board name the page gives data declares the gyro convention of its source: the simulated
