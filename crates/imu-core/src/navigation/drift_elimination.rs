@@ -5,8 +5,8 @@
 //! it is a heading update of the zero-velocity filter at the stance's end (the same row as the
 //! magnetometer's, `ZuptEskf::update_heading_against`), so the filter's cross-covariance carries it to the
 //! vertical gyro bias. Off by default (`TrackOptions::drift_elimination`): it is wrong wherever the walk
-//! is not along dominant directions, which is why it only acts on strides that run straight (two in a row
-//! within `straight_rad`) inside a narrow band about the axes.
+//! is not along dominant directions, which is why it only acts on strides that run straight (three in a
+//! row, each within `straight_rad` of the one before) inside a narrow band about the axes.
 //!
 //! The building's axes are not known to the track: the first straight stretch (`min_straight_strides`)
 //! sets them (its last stride's heading and every multiple of 90 degrees from it). Offline tracks then take
@@ -27,8 +27,8 @@ pub struct HdeOptions {
     /// more than 10 degrees from every axis is left alone.
     pub band_rad: f64,
     /// Two consecutive strides whose headings differ by less than this walk straight, rad (5 deg): about
-    /// three times the stride-to-stride heading scatter of a straight walk (1-2 deg RMS on the PyShoe
-    /// trials' straight stretches); a turn changes heading by far more per stride.
+    /// three times a stride heading's scatter (its error against Vicon's on the PyShoe trials: 0.6-3.2 deg
+    /// RMS, median 1.4, `examples/heading_drift`); a turn changes heading by far more per stride.
     pub straight_rad: f64,
     /// Strides shorter than this (stamping, turning on the spot) have no heading worth the name, m.
     pub min_stride_m: f64,
