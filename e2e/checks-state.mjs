@@ -333,6 +333,9 @@ export async function runStateChecks(h) {
     assert(/bias \(raw counts \(unit unknown\)\)/.test(text) && /T \(measured = T true \+ bias\), raw counts \(unit unknown\) per m\/s\^2/.test(text), text.slice(0, 400));
     assert(/T is in counts per m\/s\^2 and the bias in counts; the corrected values are in m\/s\^2/.test(text), text.slice(0, 600));
     const plot = await label('#acc-before-after', /m\/s\^2 calibrated; raw in raw counts \(unit unknown\)/);
+    // The six-position residual is measured minus modelled counts: in counts, and said so (quality_labels).
+    const resid = (await imp.locator('table.numbers tr', { hasText: 'rms residual' }).allInnerTexts()).join(' | ');
+    assert(/computed on the measured values, not m\/s\^2/.test(resid) && /[0-9] raw counts \(unit unknown\)$/.test(resid.trim()), `residual row: ${resid}`);
     // Saved and exported, the file says what T and bias are in (measured_unit), beside unit m/s^2.
     // Into the set to save: already in use (an improved result that did not fail goes in), or pressed in.
     if (await imp.locator('button.use-anyway').count()) {
@@ -347,6 +350,8 @@ export async function runStateChecks(h) {
     await page.waitForSelector('#calibrate-notice:has-text("saved as")', { timeout: 10000 });
     await page.click('#tab-library');
     const row = page.locator('.library-row[data-name="imucal counts"]').first();
+    const libResid = (await row.locator('.quality-list li', { hasText: 'rms residual' }).allInnerTexts()).join(' | ');
+    assert(/^accelerometer: rms residual of \|a\| against g \(computed on the measured values, not m\/s\^2\) [0-9.]+ raw counts \(unit unknown\)$/.test(libResid), `library: ${libResid}`);
     const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 10000 }), row.locator('button.export').click()]);
     const out = path.join(TMP, 'imucal-counts-' + dl.suggestedFilename());
     await dl.saveAs(out);
@@ -355,7 +360,7 @@ export async function runStateChecks(h) {
     assert(/T is in counts per m\/s\^2 and the bias in counts/.test(saved.accelerometer.notes), saved.accelerometer.notes);
     await page.click('#tab-calibrate');
     await page.click('#step-mag');
-    return `Live: "${acc.slice(0, 60)}"; Position: "${warn.slice(0, 80)}..."; pose "${tick}"; plot "${plot.slice(0, 90)}"; file: measured_unit "${saved.accelerometer.measured_unit}", unit ${saved.accelerometer.unit}`;
+    return `Live: "${acc.slice(0, 60)}"; Position: "${warn.slice(0, 80)}..."; pose "${tick}"; plot "${plot.slice(0, 90)}"; residual "${resid}"; library "${libResid}"; file: measured_unit "${saved.accelerometer.measured_unit}", unit ${saved.accelerometer.unit}`;
   });
 
   await check('State 4: a Thesis run left on another tab finishes, and its figures stay across tab changes', async () => {

@@ -97,7 +97,7 @@ fn params_view(cal: &SensorCalibration, o: &Outcome, board: &str) -> impl IntoVi
         .meta
         .quality
         .iter()
-        .map(|(k, v)| super::quality_labels::row(k, *v))
+        .map(|(k, v)| super::quality_labels::row_of(cal, k, *v))
         .collect();
     view! {
         <div class="params">

@@ -42,12 +42,11 @@ pub fn load_active_from_library() -> Result<(), LibraryError> {
     Ok(())
 }
 
-/// The quality figures of an entry, one readable line each with its unit (`quality_labels`).
+/// The quality figures of an entry, one readable line each with the unit it is in (`quality_labels`: the
+/// measured unit for figures computed on raw counts, as the entry's file says).
 fn quality_lines(e: &LibraryEntry) -> Vec<String> {
-    e.quality
-        .iter()
-        .map(|(k, v)| super::quality_labels::line(k, *v))
-        .collect()
+    let set = imu_core::calibration::calibration_file::from_json(&e.calibration).ok();
+    super::quality_labels::entry_lines(&e.quality, set.as_ref())
 }
 
 /// The calibration's own date (its newest sensor's), else the date it was saved here.
