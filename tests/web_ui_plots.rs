@@ -144,3 +144,131 @@ async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
     assert_eq!(c.width(), (240.0 * dpr).round() as u32);
     handle.forget();
 }
+
+/// Installs a fake `window.matchMedia` (each query an `EventTarget` kept in `window.__ratioQueries`, its
+/// text in `.query`) and makes `devicePixelRatio` settable (`window.__setRatio(r)`); `__restoreRatio()` undoes
+/// both. A real ratio change cannot be made from inside the page; the fake fires the same `change` event.
+fn fake_ratio() {
+    js_sys::Function::new_no_args(
+        "const realMatch = window.matchMedia;
+         window.__ratioQueries = [];
+         window.matchMedia = (q) => { const t = new EventTarget(); t.query = q; window.__ratioQueries.push(t); return t; };
+         window.__setRatio = (r) => Object.defineProperty(window, 'devicePixelRatio', { get: () => r, configurable: true });
+         window.__restoreRatio = () => { delete window.devicePixelRatio; window.matchMedia = realMatch; };",
+    )
+    .call0(&wasm_bindgen::JsValue::NULL)
+    .unwrap();
+}
+
+fn js(code: &str) -> wasm_bindgen::JsValue {
+    js_sys::Function::new_no_args(code)
+        .call0(&wasm_bindgen::JsValue::NULL)
+        .unwrap()
+}
+
+/// The queries armed so far (their texts, oldest first).
+fn ratio_queries() -> Vec<String> {
+    let v = js("return window.__ratioQueries.map((t) => t.query);");
+    js_sys::Array::from(&v)
+        .iter()
+        .map(|q| q.as_string().unwrap())
+        .collect()
+}
+
+#[wasm_bindgen_test]
+async fn a_plot_follows_a_device_pixel_ratio_change_at_the_same_size() {
+    use imu_lab_web::plot::resize::{ratio_query, ratio_watch};
+    let doc = web_sys::window().unwrap().document().unwrap();
+    let dpr = web_sys::window().unwrap().device_pixel_ratio();
+    fake_ratio();
+    let div: web_sys::HtmlElement = doc.create_element("div").unwrap().dyn_into().unwrap();
+    div.style().set_property("width", "500px").unwrap();
+    doc.body().unwrap().append_child(&div).unwrap();
+    let draws = Rc::new(Cell::new(0u32));
+    let (show, set_show) = signal(true);
+    let counted = draws.clone();
+    let handle = leptos::mount::mount_to(div.clone(), move || {
+        let node = NodeRef::<Canvas>::new();
+        let counted = counted.clone();
+        Effect::new(move |_| {
+            let Some(c) = node.get() else { return };
+            counted.set(counted.get() + 1);
+            let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
+            let v: Vec<[f64; 1]> = t.iter().map(|t| [t.cos()]).collect();
+            let b = decimate(&t, &v, 600);
+            let spec = SeriesSpec {
+                title: "Ratio",
+                unit: "m",
+                channels: ["x"],
+                x_range: None,
+            };
+            let layer = Layer {
+                name: "",
+                style: LayerStyle::Solid,
+                buckets: &b,
+            };
+            draw_series(&c, &spec, &[layer]).unwrap();
+        });
+        view! {
+            <Show when=move || show.get()>
+                <PlotCanvas id="ratio-plot" node_ref=node height=150 />
+            </Show>
+        }
+    });
+    sleep(200).await;
+    let c = canvas_in(&div);
+    let backing = |c: &web_sys::HtmlCanvasElement| (c.width(), c.height());
+    let at = |r: f64| ((420.0 * r).round() as u32, (150.0 * r).round() as u32);
+    assert_eq!(backing(&c), at(dpr));
+    // Armed for the page's ratio when the plot was followed.
+    assert_eq!(ratio_queries(), vec![ratio_query(dpr)]);
+    assert_eq!(ratio_watch(), Some(dpr));
+    let settled = draws.get();
+
+    // The ratio doubles (another screen), the CSS size stays: the backing store and the font follow, one
+    // redraw, and the watch is re-armed for the new ratio.
+    let r2 = dpr * 2.0;
+    js(&format!("window.__setRatio({r2});"));
+    js("window.__ratioQueries[0].dispatchEvent(new Event('change'));");
+    sleep(200).await;
+    let r = c.get_bounding_client_rect();
+    assert!((r.width() - 420.0).abs() < 0.5 && (r.height() - 150.0).abs() < 0.5);
+    assert_eq!(backing(&c), at(r2));
+    assert_eq!(c.get_attribute("data-plot-scale").unwrap(), format!("{r2}"));
+    assert_eq!(
+        c.get_attribute("data-font-px")
+            .unwrap()
+            .parse::<f64>()
+            .unwrap(),
+        TICK_FONT_CSS_PX * r2
+    );
+    assert_eq!(draws.get(), settled + 1);
+    assert_eq!(ratio_queries(), vec![ratio_query(dpr), ratio_query(r2)]);
+    assert_eq!(ratio_watch(), Some(r2));
+
+    // The old query's listener was removed: its change does nothing; the new one's does (1.5 x).
+    let r3 = dpr * 1.5;
+    js(&format!("window.__setRatio({r3});"));
+    js("window.__ratioQueries[0].dispatchEvent(new Event('change'));");
+    sleep(200).await;
+    assert_eq!(backing(&c), at(r2));
+    assert_eq!(draws.get(), settled + 1);
+    js("window.__ratioQueries[1].dispatchEvent(new Event('change'));");
+    sleep(200).await;
+    assert_eq!(backing(&c), at(r3));
+    assert_eq!(draws.get(), settled + 2);
+    assert_eq!(ratio_watch(), Some(r3));
+
+    // Gone: the watch is removed with the last followed canvas; a later change draws nothing.
+    set_show.set(false);
+    sleep(100).await;
+    assert!(div.query_selector("canvas").unwrap().is_none());
+    assert_eq!(ratio_watch(), None);
+    js(&format!("window.__setRatio({r2});"));
+    js("window.__ratioQueries[2].dispatchEvent(new Event('change'));");
+    sleep(200).await;
+    assert_eq!(draws.get(), settled + 2);
+    assert_eq!(ratio_queries().len(), 3);
+    js("window.__restoreRatio();");
+    handle.forget();
+}
