@@ -488,6 +488,91 @@ export async function runAppChecks(h) {
     return report.join(' || ');
   });
 
+  // ---- 11. A device pixel ratio change at the same CSS size (another screen, a zoom): plots follow it.
+  // Chromium's CDP emulation (Emulation.setDeviceMetricsOverride) changes devicePixelRatio and what the page's
+  // `(resolution: Xdppx)` queries match, but fires no `change` event on them (nor a ResizeObserver
+  // device-pixel-content-box entry; Chromium 156 headless, checked by hand). So the check keeps the page's
+  // real MediaQueryList objects (wrapping matchMedia in an init script), changes the ratio through CDP, asserts
+  // the armed query stopped matching, and delivers the `change` event the emulation leaves out.
+  await check('app 11: a devicePixelRatio change without a size change (CDP deviceScaleFactor 1 -> 2 -> 1.5 at 1280x800) resizes every plot\'s backing store and redraws it; the resolution query is re-armed for the new ratio', async () => {
+    const viewport = { width: 1280, height: 800 };
+    const init = () => {
+      const real = window.matchMedia.bind(window);
+      window.__ratioQueries = [];
+      window.matchMedia = (q) => {
+        const m = real(q);
+        if (/resolution/.test(q)) window.__ratioQueries.push(m);
+        return m;
+      };
+    };
+    const { context, page } = await openApp(h, { viewport, deviceScaleFactor: 1, init, query: '?motion=stop-and-go' });
+    try {
+      await waitStreaming(h, page);
+      await page.click('#record');
+      await page.waitForTimeout(2000);
+      await page.click('#record');
+      await page.click('#tab-position');
+      await page.click('#position-compute');
+      await page.waitForSelector('#position-summary', { timeout: 30000 });
+      await page.waitForTimeout(500);
+      const drawn = ['position-xyz', 'position-path', 'position-velocity'];
+      const at = async (ratio) => {
+        const plots = await visiblePlots(page);
+        const p = plots.find((c) => c.id === 'position-path');
+        return { plots, p, ok: p && p.dpr === ratio && Math.abs(p.w - p.cssW * ratio) <= 2 && Math.abs(p.h - p.cssH * ratio) <= 2 };
+      };
+      const armed = () => page.evaluate(() => {
+        const q = window.__ratioQueries[window.__ratioQueries.length - 1];
+        return q ? { media: q.media, matches: q.matches, count: window.__ratioQueries.length } : null;
+      });
+      const start = await at(1);
+      assert(start.ok, `at 1x: ${JSON.stringify(start.p)}`);
+      const first = await armed();
+      assert(first && first.media === '(resolution: 1dppx)' && first.matches, `armed at 1x: ${JSON.stringify(first)}`);
+      const cdp = await context.newCDPSession(page);
+      const steps = [];
+      for (const ratio of [2, 1.5]) {
+        const before = await armed();
+        await cdp.send('Emulation.setDeviceMetricsOverride', { ...viewport, deviceScaleFactor: ratio, mobile: false });
+        await page.waitForTimeout(200);
+        const stale = await page.evaluate(() => {
+          const q = window.__ratioQueries[window.__ratioQueries.length - 1];
+          return { matches: q.matches, dpr: window.devicePixelRatio };
+        });
+        assert(stale.dpr === ratio && !stale.matches, `after the override: ${JSON.stringify(stale)} (was ${before.media})`);
+        // Same CSS size, no ResizeObserver entry: the plot is still at the old ratio until the query changes.
+        const unchanged = (await visiblePlots(page)).find((c) => c.id === 'position-path');
+        const previous = steps.length ? 2 : 1;
+        assert(Math.abs(unchanged.w - unchanged.cssW * previous) <= 2, `resized without the query: ${unchanged.w} px at ${unchanged.cssW} CSS px`);
+        await page.evaluate(() => window.__ratioQueries[window.__ratioQueries.length - 1].dispatchEvent(new Event('change')));
+        const now = await waitFor(async () => {
+          const r = await at(ratio);
+          return r.ok ? r : null;
+        }, 5000, `position-path at ${ratio}x`);
+        assert(Math.abs(now.p.cssW - start.p.cssW) < 0.5, `CSS width changed: ${start.p.cssW} -> ${now.p.cssW}`);
+        const problems = plotSizeProblems(now.plots, drawn, `at ${ratio}x`);
+        assert(problems.length === 0, problems.slice(0, 3).join(' | '));
+        // Redrawn, not only cleared: the path plot has ink, and its tick font is at the new scale.
+        const ink = await page.evaluate(() => {
+          const c = document.getElementById('position-path');
+          const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+          let n = 0;
+          for (let i = 0; i < d.length; i += 4) if (d[i] < 200) n++;
+          return n;
+        });
+        assert(ink > 500, `position-path blank at ${ratio}x (${ink} dark pixels)`);
+        assert(Math.abs(now.p.fontPx - now.p.fontCss * ratio) < 0.01, `font ${now.p.fontPx} device px at ${ratio}x`);
+        const rearmed = await armed();
+        assert(rearmed.media === `(resolution: ${ratio}dppx)` && rearmed.matches && rearmed.count === before.count + 1, `re-armed: ${JSON.stringify(rearmed)}`);
+        steps.push(`${ratio}x: ${now.p.cssW.toFixed(0)} CSS -> ${now.p.w}x${now.p.h} px, ${ink} dark px, ${rearmed.media}`);
+      }
+      await cdp.send('Emulation.clearDeviceMetricsOverride');
+      return `position-path at 1x ${start.p.w}x${start.p.h} px; ${steps.join('; ')}`;
+    } finally {
+      await context.close();
+    }
+  });
+
   // ---- 10. Console: no failed load, no deprecation or readback warning, the worker started cleanly.
   await check('app 10: the console is clean (no 404, no deprecated init, no readback warning)', async () => {
     const { context, page, consoleLines, failedLoads } = await openApp(h, { query: '?motion=stop-and-go' });
