@@ -29,6 +29,9 @@ use super::plot_size::{plot_size, PlotSize};
 /// The scale a canvas was last sized for (device px per CSS px), read by [`size_of`].
 pub const SCALE_ATTR: &str = "data-plot-scale";
 
+/// The ratio query's `change` listener.
+type RatioListener = Closure<dyn FnMut(web_sys::Event)>;
+
 thread_local! {
     static RESIZED: ArcTrigger = ArcTrigger::new();
     static OBSERVER: RefCell<Option<ResizeObserver>> = const { RefCell::new(None) };
@@ -37,7 +40,7 @@ thread_local! {
     /// The armed `matchMedia` query (a `MediaQueryList`, as an `EventTarget`) and the ratio it is for.
     static RATIO_QUERY: RefCell<Option<(EventTarget, f64)>> = const { RefCell::new(None) };
     /// The query's `change` listener (one for the page's lifetime).
-    static RATIO_LISTENER: RefCell<Option<Closure<dyn FnMut(web_sys::Event)>>> = const { RefCell::new(None) };
+    static RATIO_LISTENER: RefCell<Option<RatioListener>> = const { RefCell::new(None) };
 }
 
 /// The size `canvas` is drawn at: its backing store and the scale it was sized for (1 if it never was).
@@ -129,9 +132,7 @@ fn match_media(query: &str) -> Option<EventTarget> {
 fn with_ratio_listener(f: impl FnOnce(&js_sys::Function)) {
     RATIO_LISTENER.with(|l| {
         let mut l = l.borrow_mut();
-        let cb = l.get_or_insert_with(|| {
-            Closure::<dyn FnMut(web_sys::Event)>::new(|_: web_sys::Event| on_ratio_change())
-        });
+        let cb = l.get_or_insert_with(|| RatioListener::new(|_: web_sys::Event| on_ratio_change()));
         f(cb.as_ref().unchecked_ref());
     });
 }
