@@ -78,23 +78,10 @@ pub fn number(v: f64) -> String {
     }
 }
 
-/// The unit quality figure `key` of `cal` is in when that is the unit the values were measured in
-/// (`measured_unit`, not SI) rather than the SI unit its key names: the gyrometer's bias spread over the still
-/// poses (a spread of measured means) and the accelerometer's residual of the six-position and gyro-aided fits
-/// (measured minus modelled, `accel_calibration::vec_rms`); the norm-only residual (|corrected| - g,
-/// `norm_rms`) is in m/s^2 whatever the data's unit. The rule `imu-lab calibrate` follows ("computed on the
-/// measured values").
+/// The unit quality figure `key` of `cal` is really in, when it is the measured unit rather than the SI unit its
+/// key names (`imu_core::calibration::quality_unit`, the rule `imu-lab calibrate` follows too).
 pub fn measured_unit<'a>(cal: &'a SensorCalibration, key: &str) -> Option<&'a str> {
-    let m = cal
-        .measured_unit
-        .as_deref()
-        .filter(|m| *m != cal.kind.unit())?;
-    let measured_space = match key {
-        "bias_spread_rad_s" => true,
-        "residual_rms_mps2" => !cal.meta.notes.starts_with("norm-only formulation"),
-        _ => false,
-    };
-    measured_space.then_some(m)
+    imu_core::calibration::quality_unit::quality_unit(cal, key)
 }
 
 /// A quality figure (key without its "<sensor>." prefix) as a table row: its label, and its value with the unit

@@ -16,6 +16,7 @@ use imu_core::calibration::calibration_file::{from_json, to_json};
 use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::calibration::mag_ekf::MagEkfStart;
+use imu_core::calibration::quality_unit::quality_unit;
 use imu_core::calibration::result_check::{failure, mag_noise_pct, MagFit};
 use imu_core::calibration::sensor_delay::{DelayOptions, GyroStamp};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
@@ -164,20 +165,6 @@ fn units_line(c: &SensorCalibration) -> String {
     }
 }
 
-/// The unit of quality figure `key` of `c` when it is the unit the values were measured in (`measured_unit`)
-/// rather than the SI unit its key names: the gyrometer's bias spread over the still poses (a spread of
-/// measured means) and the accelerometer's residual of the six-position and gyro-aided fits (measured minus
-/// modelled, `accel_calibration::vec_rms`); the norm-only residual (|corrected| - g, `norm_rms`) is in m/s^2.
-fn quality_in_measured_unit<'a>(c: &'a SensorCalibration, key: &str) -> Option<&'a str> {
-    let m = c.measured_unit.as_deref().filter(|m| *m != c.kind.unit())?;
-    let measured_space = match key {
-        "bias_spread_rad_s" => true,
-        "residual_rms_mps2" => !c.meta.notes.starts_with("norm-only formulation"),
-        _ => false,
-    };
-    measured_space.then_some(m)
-}
-
 /// Prints a calibration; `failed`: why it visibly failed (`result_check::failure`), printed first.
 fn print_cal(c: &SensorCalibration, failed: Option<String>) {
     let m = &c.model;
@@ -206,7 +193,7 @@ fn print_cal(c: &SensorCalibration, failed: Option<String>) {
         }
     );
     for (k, v) in &c.meta.quality {
-        match quality_in_measured_unit(c, k) {
+        match quality_unit(c, k) {
             Some(m) => println!(
                 "  {k} = {v:.6} (in {m}, not {}: computed on the measured values)",
                 c.kind.unit()

@@ -15,6 +15,7 @@ pub mod mag_calibration;
 pub mod mag_ekf;
 pub mod mag_quality;
 pub mod pose_plan;
+pub mod quality_unit;
 pub mod result_check;
 pub mod sensor_delay;
 pub mod sensor_model;
