@@ -50,16 +50,7 @@ pub fn gyro_stamp(board: &str) -> Option<GyroStamp> {
 /// AK8963's fuse-ROM sensitivity adjustments (ASA, different from chip to chip); named by the core
 /// (`imu_core::io::provenance::firmware_board`).
 pub fn serial_board(c: &Config) -> String {
-    let names = [
-        (imu_wire::config::SENSOR_MPU9250, "MPU-9250"),
-        (imu_wire::config::SENSOR_AK8963, "AK8963"),
-        (imu_wire::config::SENSOR_BMP280, "BMP280"),
-    ];
-    let sensors: Vec<&str> = names
-        .iter()
-        .filter(|(bit, _)| c.sensors & bit != 0)
-        .map(|(_, n)| *n)
-        .collect();
+    let sensors: Vec<&str> = c.sensor_names().collect();
     core_provenance::firmware_board(c.firmware_version, &sensors, c.asa)
 }
 

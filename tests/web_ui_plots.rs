@@ -28,10 +28,20 @@ fn canvas_in(root: &web_sys::HtmlElement) -> web_sys::HtmlCanvasElement {
         .unwrap()
 }
 
-#[wasm_bindgen_test]
-async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
-    let doc = web_sys::window().unwrap().document().unwrap();
-    let dpr = web_sys::window().unwrap().device_pixel_ratio();
+/// A 500-px wide div in the page holding one plot (shown while the returned signal says so) that draws `f`
+/// over 2 s with `title`, the count of its draws, and the mount (kept alive by `std::mem::forget`).
+fn mount_plot(
+    doc: &web_sys::Document,
+    title: &'static str,
+    f: fn(f64) -> f64,
+    id: &'static str,
+    height: u32,
+) -> (
+    web_sys::HtmlElement,
+    Rc<Cell<u32>>,
+    WriteSignal<bool>,
+    impl Sized,
+) {
     let div: web_sys::HtmlElement = doc.create_element("div").unwrap().dyn_into().unwrap();
     div.style().set_property("width", "500px").unwrap();
     doc.body().unwrap().append_child(&div).unwrap();
@@ -45,10 +55,10 @@ async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
             let Some(c) = node.get() else { return };
             counted.set(counted.get() + 1);
             let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
-            let v: Vec<[f64; 1]> = t.iter().map(|t| [t.sin()]).collect();
+            let v: Vec<[f64; 1]> = t.iter().map(|&t| [f(t)]).collect();
             let b = decimate(&t, &v, 600);
             let spec = SeriesSpec {
-                title: "Test",
+                title,
                 unit: "m",
                 channels: ["x"],
                 x_range: None,
@@ -62,10 +72,18 @@ async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
         });
         view! {
             <Show when=move || show.get()>
-                <PlotCanvas id="test-plot" node_ref=node height=180 />
+                <PlotCanvas id=id node_ref=node height=height />
             </Show>
         }
     });
+    (div, draws, set_show, handle)
+}
+
+#[wasm_bindgen_test]
+async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
+    let doc = web_sys::window().unwrap().document().unwrap();
+    let dpr = web_sys::window().unwrap().device_pixel_ratio();
+    let (div, draws, set_show, handle) = mount_plot(&doc, "Test", f64::sin, "test-plot", 180);
     sleep(200).await;
     let c = canvas_in(&div);
     let css = |c: &web_sys::HtmlCanvasElement| {
@@ -142,7 +160,7 @@ async fn a_plot_follows_its_displayed_size_and_redraws_once_per_change() {
     sleep(200).await;
     assert_eq!(draws.get(), settled + 1);
     assert_eq!(c.width(), (240.0 * dpr).round() as u32);
-    handle.forget();
+    std::mem::forget(handle);
 }
 
 /// Installs a fake `window.matchMedia` (each query an `EventTarget` kept in `window.__ratioQueries`, its
@@ -181,40 +199,7 @@ async fn a_plot_follows_a_device_pixel_ratio_change_at_the_same_size() {
     let doc = web_sys::window().unwrap().document().unwrap();
     let dpr = web_sys::window().unwrap().device_pixel_ratio();
     fake_ratio();
-    let div: web_sys::HtmlElement = doc.create_element("div").unwrap().dyn_into().unwrap();
-    div.style().set_property("width", "500px").unwrap();
-    doc.body().unwrap().append_child(&div).unwrap();
-    let draws = Rc::new(Cell::new(0u32));
-    let (show, set_show) = signal(true);
-    let counted = draws.clone();
-    let handle = leptos::mount::mount_to(div.clone(), move || {
-        let node = NodeRef::<Canvas>::new();
-        let counted = counted.clone();
-        Effect::new(move |_| {
-            let Some(c) = node.get() else { return };
-            counted.set(counted.get() + 1);
-            let t: Vec<f64> = (0..200).map(|k| k as f64 * 0.01).collect();
-            let v: Vec<[f64; 1]> = t.iter().map(|t| [t.cos()]).collect();
-            let b = decimate(&t, &v, 600);
-            let spec = SeriesSpec {
-                title: "Ratio",
-                unit: "m",
-                channels: ["x"],
-                x_range: None,
-            };
-            let layer = Layer {
-                name: "",
-                style: LayerStyle::Solid,
-                buckets: &b,
-            };
-            draw_series(&c, &spec, &[layer]).unwrap();
-        });
-        view! {
-            <Show when=move || show.get()>
-                <PlotCanvas id="ratio-plot" node_ref=node height=150 />
-            </Show>
-        }
-    });
+    let (div, draws, set_show, handle) = mount_plot(&doc, "Ratio", f64::cos, "ratio-plot", 150);
     sleep(200).await;
     let c = canvas_in(&div);
     let backing = |c: &web_sys::HtmlCanvasElement| (c.width(), c.height());
@@ -270,5 +255,5 @@ async fn a_plot_follows_a_device_pixel_ratio_change_at_the_same_size() {
     assert_eq!(draws.get(), settled + 2);
     assert_eq!(ratio_queries().len(), 3);
     js("window.__restoreRatio();");
-    handle.forget();
+    std::mem::forget(handle);
 }

@@ -187,16 +187,7 @@ pub struct Decoded {
 pub fn source_name(config: Option<&Config>) -> String {
     match config {
         Some(c) => {
-            let names = [
-                (imu_wire::config::SENSOR_MPU9250, "MPU-9250"),
-                (imu_wire::config::SENSOR_AK8963, "AK8963"),
-                (imu_wire::config::SENSOR_BMP280, "BMP280"),
-            ];
-            let sensors: Vec<&str> = names
-                .iter()
-                .filter(|(bit, _)| c.sensors & bit != 0)
-                .map(|(_, n)| *n)
-                .collect();
+            let sensors: Vec<&str> = c.sensor_names().collect();
             firmware_board(c.firmware_version, &sensors, c.asa)
         }
         None => format!("{FIRMWARE_BOARD} (not identified: no config frame in the stream)"),

@@ -144,6 +144,23 @@ pub struct Config {
     pub baud: u32,
 }
 
+/// Each sensor's `SENSOR_*` bit and name.
+pub const SENSOR_NAMES: [(u8, &str); 3] = [
+    (SENSOR_MPU9250, "MPU-9250"),
+    (SENSOR_AK8963, "AK8963"),
+    (SENSOR_BMP280, "BMP280"),
+];
+
+impl Config {
+    /// The names of the sensors that answered, in `SENSOR_NAMES` order.
+    pub fn sensor_names(&self) -> impl Iterator<Item = &'static str> + '_ {
+        SENSOR_NAMES
+            .iter()
+            .filter(|(bit, _)| self.sensors & bit != 0)
+            .map(|(_, n)| *n)
+    }
+}
+
 impl Default for Config {
     /// The firmware's defaults; used by a decoder until the first config frame arrives.
     fn default() -> Self {
@@ -223,11 +240,7 @@ impl core::fmt::Display for Config {
             self.dlpf_cfg,
             self.baud,
         )?;
-        let names = [
-            (SENSOR_MPU9250, "MPU-9250"),
-            (SENSOR_AK8963, "AK8963"),
-            (SENSOR_BMP280, "BMP280"),
-        ];
+        let names = SENSOR_NAMES;
         let mut any = false;
         for (bit, name) in names {
             if self.sensors & bit != 0 {
@@ -282,7 +295,13 @@ mod tests {
         assert!(no_baro
             .to_string()
             .ends_with("sensors: MPU-9250, AK8963 (missing: BMP280)"));
+        let mut names = no_baro.sensor_names();
+        assert_eq!(
+            (names.next(), names.next(), names.next()),
+            (Some("MPU-9250"), Some("AK8963"), None)
+        );
         let none = Config { sensors: 0, ..c };
+        assert_eq!(none.sensor_names().count(), 0);
         assert!(none
             .to_string()
             .ends_with("sensors: none answered (missing: MPU-9250, AK8963, BMP280)"));
