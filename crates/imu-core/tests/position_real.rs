@@ -437,7 +437,7 @@ fn without_and_with(
 /// Heuristic drift elimination (`drift_elimination`, off by default): on x-io's walks along a building's
 /// corridor the straight strides hold heading to its axis and the smoothing pass puts the strides already
 /// walked on it (the straight line's largest lateral deviation falls from 2.2 % to under 1 % of its
-/// length); the long loop, whose two long legs run 2 degrees off antiparallel, closes far worse (0.39
+/// length); the long loop, whose two long legs run 2 degrees off antiparallel, closes far worse (0.37
 /// against 0.05 m, still inside x-io's own 0.42 m): the option is for corridors only; on a PyShoe trial that
 /// walks in circles round a Vicon room no three strides run straight, so it leaves that track alone.
 #[test]

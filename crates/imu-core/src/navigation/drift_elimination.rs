@@ -173,11 +173,13 @@ impl DriftElimination {
 /// RTS pass): its strides are judged again, and each one along an axis gives the heading error left at
 /// its middle, delta_i = stride heading - axis; delta(t) is interpolated linearly between them (held
 /// before the first and after the last) and every step of the path, p_k - p_k-1, is turned about the
-/// vertical by -delta at the step's middle. The forward updates can only turn the heading from a stance on; this puts
-/// the strides already walked on the axis too. Returns how many strides set the correction.
+/// vertical by -delta at the step's middle, and each velocity by -delta at its sample. The forward updates
+/// can only turn the heading from a stance on; this puts the strides already walked on the axis too.
+/// Returns how many strides set the correction.
 pub fn straighten(
     t_s: &[f64],
     position_m: &mut [Vector3<f64>],
+    velocity_mps: &mut [Vector3<f64>],
     stance: &[bool],
     opts: &HdeOptions,
 ) -> usize {
@@ -221,14 +223,20 @@ pub fn straighten(
             da + (db - da) * (t - ta) / (tb - ta)
         }
     };
+    // v turned about the vertical by -angle.
+    let turn = |v: Vector3<f64>, angle: f64| {
+        let (s, c) = (-angle).sin_cos();
+        Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, v.z)
+    };
     let mut prev = position_m[0];
     for k in 1..n {
         let step = position_m[k] - prev;
         prev = position_m[k];
         // The step from k-1 to k, turned by the correction at its middle.
-        let (s, c) = (-delta(0.5 * (t_s[k - 1] + t_s[k]))).sin_cos();
-        let turned = Vector3::new(c * step.x - s * step.y, s * step.x + c * step.y, step.z);
-        position_m[k] = position_m[k - 1] + turned;
+        position_m[k] = position_m[k - 1] + turn(step, delta(0.5 * (t_s[k - 1] + t_s[k])));
+    }
+    for (v, &t) in velocity_mps.iter_mut().zip(t_s) {
+        *v = turn(*v, delta(t));
     }
     knots.len()
 }
@@ -350,7 +358,11 @@ mod tests {
             d.y.atan2(d.x).to_degrees()
         };
         assert!((heading(&p, 11) - heading(&p, 2) - 4.5).abs() < 1e-9);
-        let knots = straighten(&t_s, &mut p, &stance, &HdeOptions::default());
+        // Velocity along each step (m/s), as the filter's would be.
+        let mut v: Vec<Vector3<f64>> = (0..p.len())
+            .map(|k| (p[k.max(1)] - p[k.max(1) - 1]) / 0.05)
+            .collect();
+        let knots = straighten(&t_s, &mut p, &mut v, &stance, &HdeOptions::default());
         // Strides 1 and 2 make the first straight stretch with stride 0 (the axis: stride 2's 1.0 deg);
         // strides 3..11 set the correction.
         assert_eq!(knots, 9);
@@ -363,6 +375,13 @@ mod tests {
                 "stride {i}: {}",
                 heading(&p, i)
             );
+        }
+        // The velocities turn with the path: over a stride their mean runs along the axis too (each turned
+        // at its sample, half a step from its step's middle: 0.0125 deg of the drift's 0.5 deg per stride).
+        for i in 4..=10 {
+            let m: Vector3<f64> = v[i * per + 1..=(i + 1) * per].iter().sum();
+            let h = m.y.atan2(m.x).to_degrees();
+            assert!((h - 1.0).abs() < 0.02, "velocity over stride {i}: {h} deg");
         }
     }
 

@@ -745,14 +745,6 @@ pub fn run(
             record_step(&mut history, &mut f);
         }
     }
-    if let Some(h) = hde {
-        out.drift_elimination = h.counts;
-        if opts.smooth {
-            // Offline: the strides already walked go onto the axes too (`drift_elimination::straighten`).
-            out.drift_elimination.straightened =
-                straighten(t_s, &mut out.position_m, stance, h.opts());
-        }
-    }
     if opts.smooth {
         if !report(n) {
             return None;
@@ -763,6 +755,20 @@ pub fn run(
             &mut out.position_m,
             &mut out.velocity_mps,
         );
+    }
+    if let Some(h) = hde {
+        out.drift_elimination = h.counts;
+        if opts.smooth {
+            // Offline, after the RTS pass (which adds its corrections in the forward track's frame): the
+            // strides already walked go onto the axes too (`drift_elimination::straighten`).
+            out.drift_elimination.straightened = straighten(
+                t_s,
+                &mut out.position_m,
+                &mut out.velocity_mps,
+                stance,
+                h.opts(),
+            );
+        }
     }
     out.bias_a = f.bias_a;
     out.bias_g = f.bias_g;
