@@ -317,13 +317,12 @@ impl TrackSummary {
     /// What to tell the user when no magnetometer heading update was applied: zero-velocity updates
     /// make tilt observable but not yaw, so the path's heading is arbitrary (it starts at zero).
     pub fn heading_note(&self) -> Option<&'static str> {
-        if self.drift_elimination.is_some_and(|c| c.taken > 0) {
-            return (self.heading_updates == 0).then_some(
-                "heading: held to the first straight stretch's axes (heuristic drift elimination), not to north",
-            );
-        }
         (self.heading_updates == 0).then_some(
-            "heading: unobservable without a clean, calibrated magnetometer (zero-velocity updates fix tilt, not yaw)",
+            if self.drift_elimination.is_some_and(|c| c.taken > 0) {
+                "heading: held to the first straight stretch's axes (heuristic drift elimination), not to north"
+            } else {
+                "heading: unobservable without a clean, calibrated magnetometer (zero-velocity updates fix tilt, not yaw)"
+            },
         )
     }
 }
@@ -411,8 +410,7 @@ pub fn track(
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
-    let mut hde = None;
-    let (position_m, velocity_mps, heading, height_resets, smoothed) = match opts.method {
+    let (position_m, velocity_mps, heading, hde, height_resets, smoothed) = match opts.method {
         TrackMethod::Zupt => {
             let eo = opts.eskf();
             let mut cancelled = false;
@@ -422,14 +420,12 @@ pub fn track(
                 ok
             };
             let out = zupt_eskf::run(&rec.t_s, acc, gyr, mag, &stance, &eo, &mut report);
-            if let (Some(o), Some(_)) = (&out, opts.drift_elimination) {
-                hde = Some(o.drift_elimination);
-            }
             match out {
                 Some(o) => (
                     o.position_m,
                     o.velocity_mps,
                     o.heading,
+                    opts.drift_elimination.map(|_| o.drift_elimination),
                     o.height_updates,
                     o.smoothed,
                 ),
@@ -453,6 +449,7 @@ pub fn track(
                 out.position_m,
                 out.velocity_mps,
                 MagCounts::default(),
+                None,
                 0,
                 false,
             )

@@ -680,6 +680,8 @@ pub fn run(
         let dt = t_s[k] - t_s[k - 1];
         f.predict(&acc_mps2[k], &gyr_rad_s[k], dt);
         let still = stance.get(k).copied().unwrap_or(false);
+        // The stance's last sample: the magnetometer's and drift elimination's one judgement per stance.
+        let stance_ends = still && !stance.get(k + 1).copied().unwrap_or(false);
         if still {
             if f.update_still(&gyr_rad_s[k]) {
                 out.zupt_yaw_rad += f.last_yaw_rad;
@@ -704,8 +706,7 @@ pub fn run(
                 if let Some(m) = mag.get(k) {
                     field.add(&f.nav.q, m);
                 }
-                let ends = !stance.get(k + 1).copied().unwrap_or(false);
-                if ends && !field.is_empty() {
+                if stance_ends && !field.is_empty() {
                     match field.judge(&reference, &opts.mag_gate) {
                         Verdict::Clean { heading_rad } => {
                             if f.update_heading(heading_rad) {
@@ -725,7 +726,7 @@ pub fn run(
         }
         if let Some(h) = hde.as_mut() {
             // One judgement per stance, at its last sample, of the stride since the previous one.
-            if still && !stance.get(k + 1).copied().unwrap_or(false) {
+            if stance_ends {
                 if let HdeVerdict::Along {
                     axis_rad,
                     measured_rad,
