@@ -53,17 +53,10 @@ pub fn plot_unit(data_board: &str, kind: SensorKind, cal_board: Option<&str>) ->
     }
 }
 
-/// What a calibration of `kind` solved on data from `board` is in, when that is not SI: appended to the
-/// calibration's notes so the saved file says it. `None` for SI data.
+/// What a calibration of `kind` solved on data from `board` is in, when that is not SI (the core's sentence,
+/// `imu_core::calibration::measured_unit::units_note`, which the saved file's notes carry). `None` for SI data.
 pub fn calibration_units_note(board: &str, kind: SensorKind) -> Option<String> {
-    let raw = raw_unit(board, kind);
-    (raw != kind.unit()).then(|| {
-        let si = kind.unit();
-        format!(
-            "solved on {raw} ({}): T is in counts per {si} and the bias in counts; the corrected values are in {si}",
-            board.trim()
-        )
-    })
+    imu_core::calibration::measured_unit::units_note(board, kind)
 }
 
 /// A warning for tracking data from `board` (corrected by a calibration made on `cal_board`) whose

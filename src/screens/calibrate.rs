@@ -13,6 +13,7 @@
 use std::sync::Arc;
 
 use imu_core::calibration::live_mag_coverage::LiveMagCoverage;
+use imu_core::calibration::measured_unit::mark_measured_unit;
 use imu_core::calibration::sphere_coverage::GOAL_GAPS_PCT;
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
 use imu_core::Recording;
@@ -148,20 +149,7 @@ fn start_step_recording(state: AppState, cs: CalibrateState) {
 /// A result solved on data that is not in SI (an imucal session's raw counts, `data_units`) says what its T
 /// and bias are in: `measured_unit` (the saved file's `measured_unit`) and a sentence in its notes.
 fn note_units(outcome: &mut Outcome, board: &str) {
-    let note = |c: &mut SensorCalibration| {
-        if !crate::data_units::raw_is_si(board, c.kind) {
-            c.measured_unit = Some(crate::data_units::raw_unit(board, c.kind).to_string());
-        }
-        if let Some(n) = crate::data_units::calibration_units_note(board, c.kind) {
-            if !c.meta.notes.contains(&n) {
-                if !c.meta.notes.is_empty() {
-                    c.meta.notes.push_str("; ");
-                }
-                c.meta.notes.push_str(&n);
-            }
-        }
-    };
-    note(&mut outcome.calibration);
+    mark_measured_unit(&mut outcome.calibration, board);
     if let Some(set) = outcome.set.as_mut() {
         for c in [
             &mut set.magnetometer,
@@ -171,7 +159,7 @@ fn note_units(outcome: &mut Outcome, board: &str) {
         .into_iter()
         .flatten()
         {
-            note(c);
+            mark_measured_unit(c, board);
         }
     }
 }

@@ -79,9 +79,9 @@ pub fn number(v: f64) -> String {
 }
 
 /// The unit quality figure `key` of `cal` is really in, when it is the measured unit rather than the SI unit its
-/// key names (`imu_core::calibration::quality_unit`, the rule `imu-lab calibrate` follows too).
+/// key names (`imu_core::calibration::measured_unit::quality_unit`, the rule `imu-lab calibrate` follows too).
 pub fn measured_unit<'a>(cal: &'a SensorCalibration, key: &str) -> Option<&'a str> {
-    imu_core::calibration::quality_unit::quality_unit(cal, key)
+    imu_core::calibration::measured_unit::quality_unit(cal, key)
 }
 
 /// A quality figure (key without its "<sensor>." prefix) as a table row: its label, and its value with the unit

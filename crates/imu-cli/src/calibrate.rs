@@ -16,7 +16,7 @@ use imu_core::calibration::calibration_file::{from_json, to_json};
 use imu_core::calibration::gyro_calibration::{calibrate_gyrometer, GyroOptions, GyroVariant};
 use imu_core::calibration::mag_calibration::{calibrate_magnetometer, MagOptions};
 use imu_core::calibration::mag_ekf::MagEkfStart;
-use imu_core::calibration::quality_unit::quality_unit;
+use imu_core::calibration::measured_unit::{mark_measured_unit, quality_unit};
 use imu_core::calibration::result_check::{failure, mag_noise_pct, MagFit};
 use imu_core::calibration::sensor_delay::{DelayOptions, GyroStamp};
 use imu_core::calibration::{CalibrationSet, Method, SensorCalibration, SensorKind};
@@ -121,33 +121,6 @@ pub struct Args {
 pub enum GyroStampArg {
     Instant,
     IntervalMean,
-}
-
-/// The sentence a calibration solved on values in `measured` (not the sensor's SI unit) adds to its notes,
-/// from data of `source`: what its T and bias are in (the page's `data_units::calibration_units_note`).
-fn units_note(c: &SensorCalibration, measured: &str, source: &str) -> String {
-    let si = c.kind.unit();
-    format!(
-        "solved on {measured} ({}): T is in counts per {si} and the bias in counts; the corrected values are in {si}",
-        source.trim()
-    )
-}
-
-/// Marks a calibration solved in this run on data of `source` with the unit its values were measured in,
-/// when that is not SI: `measured_unit` (the file's field) and a sentence in its notes.
-fn note_units(c: &mut SensorCalibration, source: &str) {
-    let measured = source_unit(source, c.kind);
-    if measured == c.kind.unit() {
-        return;
-    }
-    c.measured_unit = Some(measured.to_string());
-    let note = units_note(c, measured, source);
-    if !c.meta.notes.contains(&note) {
-        if !c.meta.notes.is_empty() {
-            c.meta.notes.push_str("; ");
-        }
-        c.meta.notes.push_str(&note);
-    }
 }
 
 /// The result line that says what T and bias are in: SI ("in m/s^2", T dimensionless), or the unit the
@@ -305,7 +278,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 .ok_or("the recording has no magnetometer columns (mag_x, mag_y, mag_z): record with the magnetometer on")?;
             let mut r = calibrate_magnetometer(mag, &mag_opts, &mut Silent)
                 .map_err(|e| fail("magnetometer", e))?;
-            note_units(&mut r.calibration, &source);
+            mark_measured_unit(&mut r.calibration, &source);
             print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
@@ -318,7 +291,7 @@ pub fn run(args: Args) -> Result<(), String> {
                 &mut Silent,
             )
             .map_err(|e| fail("gyrometer", e))?;
-            note_units(&mut r.calibration, &source);
+            mark_measured_unit(&mut r.calibration, &source);
             print_cal(&r.calibration, failed(&r.calibration));
             set.set(r.calibration);
         }
@@ -326,7 +299,7 @@ pub fn run(args: Args) -> Result<(), String> {
             let mut r =
                 calibrate_accelerometer(&rec, set.gyrometer.as_ref(), &accel_opts, &mut Silent)
                     .map_err(|e| fail("accelerometer", e))?;
-            note_units(&mut r.calibration, &source);
+            mark_measured_unit(&mut r.calibration, &source);
             println!(
                 "{} still poses found, {} formulation",
                 r.poses.len(),
@@ -352,7 +325,7 @@ pub fn run(args: Args) -> Result<(), String> {
             let mut solved = Vec::new();
             for step in &mut r.steps {
                 if let Ok(c) = &mut step.outcome {
-                    note_units(c, &source);
+                    mark_measured_unit(c, &source);
                     solved.push(c.kind);
                 }
             }
@@ -365,7 +338,7 @@ pub fn run(args: Args) -> Result<(), String> {
             .flatten()
             .filter(|c| solved.contains(&c.kind))
             {
-                note_units(c, &source);
+                mark_measured_unit(c, &source);
             }
             println!("order: {}: {}", r.order.as_str(), r.order_reason);
             for (name, c) in [
