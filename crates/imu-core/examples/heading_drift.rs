@@ -7,7 +7,7 @@
 //! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
-//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`),
+//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`), `GSCALE=x,y,z` / `ASCALE=x,y,z` the gyro's / accelerometer's samples scaled per axis (issue 19: 1.02 on the gyro's y lengthens the strides to 0.985 of Vicon's, median 1.05, worst 2.21; on its x or z it ruins heading, 1.7-1.9; 1.02 on every accelerometer axis gives 0.993 and 1.00 / 2.37 but would read 10.0 m/s^2 at rest, and the rest reading is g to 0.2 %: `examples/stride_length`),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
@@ -101,6 +101,22 @@ fn main() -> Result<(), String> {
             let t0 = uniform.t_s[0];
             for (k, ts) in uniform.t_s.iter_mut().enumerate() {
                 *ts = t0 + k as f64 * step;
+            }
+        }
+        // GSCALE=x,y,z / ASCALE=x,y,z: the gyro's / accelerometer's samples multiplied per axis (a scale
+        // error tried as the stride-length cause).
+        for (name, v) in [
+            ("GSCALE", uniform.gyr.as_mut()),
+            ("ASCALE", uniform.acc.as_mut()),
+        ] {
+            let s: Vec<f64> = std::env::var(name)
+                .ok()
+                .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
+                .unwrap_or_default();
+            if let (3, Some(v)) = (s.len(), v) {
+                for x in v.iter_mut() {
+                    *x = nalgebra::Vector3::new(x.x * s[0], x.y * s[1], x.z * s[2]);
+                }
             }
         }
         if let (Some(d), Some(acc)) = (env_f("ACCDELAY"), uniform.acc.as_mut()) {
