@@ -118,11 +118,16 @@ export async function runPositionChecks(h) {
     await page.click('#position-compute');
     await waitFor(async () => /not a positive number/.test(await page.locator('.screen.position [role=alert]').innerText().catch(() => '')),
       10000, 'the bad threshold sentence');
+    // ... and loses nothing: the track already shown stays, said to be the earlier one.
+    const kept = await page.locator('#position-error').innerText();
+    assert(/computed before/.test(kept), kept);
+    assert((await page.locator('#position-path').count()) === 1, 'the path plot went with the failed Compute');
+    assert((await stancesOf()) === 1, `kept: ${await page.locator('#position-summary-line').innerText().catch(() => 'no summary')}`);
     await page.fill('#position-threshold', '');
     await page.locator('#position-threshold').dispatchEvent('change');
     await compute('auto');
     assert((await stancesOf()) === autoStances, `auto again: ${await stancesOf()} vs ${autoStances}`);
-    return `${auto}; ${autoStances} stances; override -> 1 stance`;
+    return `${auto}; ${autoStances} stances; override -> 1 stance; a bad number keeps that track`;
   });
 
   await check('Position 1: a PyShoe trial file shows its Vicon truth on the path plot, scored as PyShoe scores', async () => {

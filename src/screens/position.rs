@@ -17,7 +17,7 @@ use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
 
 use super::frame_note::heading_gauge_note;
 use super::position_jobs::{
-    parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
+    failed_sentence, parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
 };
 use super::position_state::{algo_label, use_position_state, Computed};
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
@@ -48,21 +48,30 @@ pub fn PositionScreen() -> impl IntoView {
     );
     let hold_heading = ps.hold_heading;
     // Whether a track is shown (the plots exist only then).
-    let has_track = Memo::new(move |_| result.with(|r| matches!(r, Some(Ok(_)))));
-    let set_result = move |r| result.set(r);
+    let error = ps.error;
+    // Whether a track is shown (the plots exist only then).
+    let has_track = Memo::new(move |_| result.with(Option::is_some));
+    // A failed Compute: says why and keeps the track already shown.
+    let fail = move |e: String| {
+        let _ = error.try_set(Some(e));
+    };
     // Sets the result and, where the recording's file carried ground truth, compares the track with it.
-    let finish = move |r: Result<PositionResult, String>| {
-        let cmp = r.as_ref().ok().and_then(|d| {
-            state.truth.try_with_value(|t| {
-                t.as_ref().map(|t| {
-                    t.compare(&d.position_m)
-                        .map(Arc::new)
-                        .map_err(|e| e.to_string())
-                })
-            })?
+    let finish = move |r: Result<PositionResult, String>, c: Computed| {
+        let d = match r {
+            Ok(d) => d,
+            Err(e) => return fail(e),
+        };
+        let cmp = state.truth.try_with_value(|t| {
+            t.as_ref().map(|t| {
+                t.compare(&d.position_m)
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string())
+            })
         });
-        let _ = truth.try_set(cmp);
-        let _ = result.try_set(Some(r.map(Arc::new)));
+        let _ = truth.try_set(cmp.flatten());
+        let _ = ps.computed.try_set(Some(c));
+        let _ = error.try_set(None);
+        let _ = result.try_set(Some(Arc::new(d)));
     };
     let acc = NodeRef::<Canvas>::new();
     let vel = NodeRef::<Canvas>::new();
@@ -75,25 +84,23 @@ pub fn PositionScreen() -> impl IntoView {
         // The calibration is applied only where it belongs, or where the user ticked it on (`provenance`).
         let cal = state.recording_calibration();
         let a = algo.get_untracked();
-        ps.computed.set(Some(Computed {
+        // What the track will have been computed with, said beside it once it is shown.
+        let computed = Computed {
             method: algo_label(a),
             calibration: untrack(|| state.recording_use().label),
             recording_id: state.recording_id.get_untracked(),
-        }));
+        };
+        error.set(None);
         let Some(method) = a.track_method() else {
             let r = state
                 .recording
                 .with_value(|rec| plain_result(rec, cal.as_ref()));
-            finish(r);
+            finish(r, computed);
             return;
         };
         let threshold = match parse_threshold(&threshold_text.get_untracked()) {
             Ok(t) => t,
-            Err(e) => {
-                truth.set(None);
-                set_result(Some(Err(e)));
-                return;
-            }
+            Err(e) => return fail(e),
         };
         let m = mode.get_untracked();
         let hand_held = match m.as_str() {
@@ -122,14 +129,10 @@ pub fn PositionScreen() -> impl IntoView {
         });
         let track = match track {
             Ok(j) => j,
-            Err(e) => {
-                set_result(Some(Err(e)));
-                return;
-            }
+            Err(e) => return fail(e),
         };
         job.start(track, Some(algo_label(a)), move |r| {
-            let r = r.and_then(track_result);
-            finish(r);
+            finish(r.and_then(track_result), computed);
         });
     };
 
@@ -144,7 +147,7 @@ pub fn PositionScreen() -> impl IntoView {
         crate::data_units::tracking_units_warning(&board, cal_board.as_deref())
     };
     Effect::new(move |_| {
-        let Some(Ok(d)) = result.get() else { return };
+        let Some(d) = result.get() else { return };
         let columns = 600;
         // Not metres when the data was not in SI: the axes say so.
         let not_si = untrack(units_warning).is_some();
@@ -218,10 +221,19 @@ pub fn PositionScreen() -> impl IntoView {
         }
     });
 
+    // Why the last Compute failed; a track already shown stays, and says it is the earlier one.
+    let error_view = move || {
+        error.get().map(|e| {
+            let kept = result.with(Option::is_some);
+            view! { <p class="error" id="position-error" role="alert">{failed_sentence(&e, kept)}</p> }
+        })
+    };
     let summary = move || match result.get() {
-        None => view! { <p class="hint" id="position-placeholder">{PLACEHOLDER}</p> }.into_any(),
-        Some(Err(e)) => view! { <p class="error" role="alert">{e}</p> }.into_any(),
-        Some(Ok(d)) => {
+        None => error
+            .with(Option::is_none)
+            .then(|| view! { <p class="hint" id="position-placeholder">{PLACEHOLDER}</p> })
+            .into_any(),
+        Some(d) => {
             let duration = d.t_s.last().unwrap_or(&0.0) - d.t_s.first().unwrap_or(&0.0);
             let end = d.position_m.last().copied().unwrap_or_default();
             view! {
@@ -291,7 +303,7 @@ pub fn PositionScreen() -> impl IntoView {
                     </label>
                 })}
                 <button id="position-compute" disabled=move || job.running.get() on:click=compute>"Compute"</button>
-                {job.progress_view("position", move |e| set_result(Some(Err(e))))}
+                {job.progress_view("position", fail)}
             </div>
             <div class="hold-heading">
                 <input id="position-hold-heading" type="checkbox" aria-describedby="position-hold-heading-help"
@@ -312,6 +324,7 @@ pub fn PositionScreen() -> impl IntoView {
                 .map(|t| view! { <p class="hint" id="position-heading-gauge">{t}</p> })}
             {move || units_warning().map(|w| view! { <p class="warning" id="position-units" role="status">{w}</p> })}
             {move || mode_reason.get().map(|r| view! { <p class="hint" id="position-mode-reason">{r}</p> })}
+            {error_view}
             {summary}
             // No empty frames before a track exists: the plots come with the first result (the draw effect
             // follows the canvases' node refs, so it draws once they are mounted).
@@ -320,7 +333,7 @@ pub fn PositionScreen() -> impl IntoView {
                     <PlotCanvas id="position-xyz" node_ref=pos />
                     <PlotCanvas id="position-path" node_ref=path height=320 />
                     <PlotCanvas id="position-velocity" node_ref=vel />
-                    {move || (algo.get() == Algo::Plain).then(|| view! { <PlotCanvas id="position-acc" node_ref=acc /> })}
+                    {move || result.with(|r| r.as_ref().is_some_and(|d| d.acc_world.is_some())).then(|| view! { <PlotCanvas id="position-acc" node_ref=acc /> })}
                 </div>
             })}
         </section>

@@ -136,6 +136,22 @@ pub fn track_job(
     })
 }
 
+/// The error of a failed Compute as shown: a sentence, and when a track is still shown, that it is the one
+/// computed before.
+pub fn failed_sentence(error: &str, track_kept: bool) -> String {
+    let e = error.trim_end();
+    let stop = if e.ends_with(['.', '!', '?']) {
+        ""
+    } else {
+        "."
+    };
+    if track_kept {
+        format!("{e}{stop} The track below is the one computed before.")
+    } else {
+        format!("{e}{stop}")
+    }
+}
+
 /// The worker's answer to a `Track` job as the screen shows it.
 pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
     match result {
@@ -521,5 +537,18 @@ mod tests {
             lateral_rms_m(&free.position_m),
         );
         assert!(h < f, "lateral RMS held {h:.3} m, free {f:.3} m");
+    }
+
+    #[test]
+    fn a_failed_compute_says_why_and_that_the_track_shown_is_the_earlier_one() {
+        assert_eq!(
+            failed_sentence("the threshold 'abc' is not a positive number: type one", true),
+            "the threshold 'abc' is not a positive number: type one. The track below is the one computed before."
+        );
+        assert_eq!(
+            failed_sentence("The worker stopped. ", true),
+            "The worker stopped. The track below is the one computed before."
+        );
+        assert_eq!(failed_sentence("no samples", false), "no samples.");
     }
 }

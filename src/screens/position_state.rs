@@ -34,7 +34,11 @@ pub struct PositionState {
     /// "Hold heading to the building's corridors": heuristic drift elimination (Borenstein 2009,
     /// `imu_core::navigation::drift_elimination`) in the track; off by default.
     pub hold_heading: RwSignal<bool>,
-    pub result: RwSignal<Option<Result<Arc<PositionResult>, String>>>,
+    /// The track shown: the last one computed. A failed Compute leaves it (and its truth and `computed`)
+    /// in place and says why in `error`: nothing the user had is lost.
+    pub result: RwSignal<Option<Arc<PositionResult>>>,
+    /// Why the last Compute gave no track (cleared by the next Compute).
+    pub error: RwSignal<Option<String>>,
     /// The track against the file's ground truth (PyShoe trials), scored as its source scores.
     pub truth: RwSignal<Option<Result<Arc<TruthComparison>, String>>>,
     pub computed: RwSignal<Option<Computed>>,
@@ -51,6 +55,7 @@ impl PositionState {
             threshold_text: RwSignal::new(String::new()),
             hold_heading: RwSignal::new(false),
             result: RwSignal::new(None),
+            error: RwSignal::new(None),
             truth: RwSignal::new(None),
             computed: RwSignal::new(None),
             job: ScreenJob::default(),
