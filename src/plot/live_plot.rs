@@ -17,7 +17,7 @@ use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ImageData};
 
 use super::decimate::{value_range, MinMaxBuffer};
-use super::plot_size::{PlotSize, LEGEND_FONT_CSS_PX, TICK_FONT_CSS_PX};
+use super::plot_size::{PlotSize, LEGEND_FONT_CSS_PX, LEGEND_ROW_CSS_PX, TICK_FONT_CSS_PX};
 use super::raster::{PixelRect, Rgba};
 use super::resize::{mark_font, size_of};
 use super::sticky_range::StickyRange;
@@ -229,9 +229,6 @@ fn trace_of(style: LayerStyle, ch: usize, size: &PlotSize) -> ([u8; 3], u32) {
     let (c, w) = style.trace(CHANNEL_COLORS[ch % CHANNEL_COLORS.len()], size);
     ([c.0, c.1, c.2], w)
 }
-
-/// Height of a legend row, CSS px.
-const LEGEND_ROW_CSS_PX: f64 = 17.0;
 
 impl<const N: usize> LivePlot<N> {
     pub fn new(

@@ -11,6 +11,7 @@ pub mod canvas;
 pub mod caption;
 pub mod context;
 pub mod decimate;
+pub mod legend_layout;
 pub mod live_plot;
 pub mod plot_size;
 pub mod png;

@@ -18,6 +18,8 @@ pub const SCALE_RANGE: (f64, f64) = (0.25, 4.0);
 pub const TICK_FONT_CSS_PX: f64 = 12.0;
 /// Legend font size, CSS px.
 pub const LEGEND_FONT_CSS_PX: f64 = 12.0;
+/// Height of a legend row, CSS px (the live plots' and the time series' row legends).
+pub const LEGEND_ROW_CSS_PX: f64 = 17.0;
 /// Caption font size, CSS px, and the smallest a long caption is shrunk to before it wraps.
 pub const CAPTION_FONT_CSS_PX: f64 = 14.0;
 pub const CAPTION_MIN_FONT_CSS_PX: f64 = 12.0;

@@ -17,7 +17,10 @@ use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
 use super::caption::draw_caption;
 use super::decimate::{value_range, Bucket};
-use super::plot_size::{labels_along, PlotSize, LEGEND_FONT_CSS_PX, TICK_FONT_CSS_PX};
+use super::legend_layout::{layout, RowWidths};
+use super::plot_size::{
+    labels_along, PlotSize, LEGEND_FONT_CSS_PX, LEGEND_ROW_CSS_PX, TICK_FONT_CSS_PX,
+};
 use super::resize::{mark_font, size_of};
 use super::ticks::{tick_decimals, tick_label};
 
@@ -156,6 +159,92 @@ fn draw_legend(
         .map_err(draw_err)
 }
 
+/// One layer's line of a time-series legend: its name ("measured", "calibrated"; empty for a single layer)
+/// and its channels' names, colours and line widths (device px).
+struct LegendRow<'a> {
+    name: &'a str,
+    entries: Vec<(&'a str, RGBColor, u32)>,
+}
+
+/// A time series' legend, drawn on the canvas at the plotting area's upper left (`at`, device px) on a
+/// pale box, laid out by `legend_layout` (one line per layer, its name then its channels, wrapped to
+/// `max_w`, device px). plotters' legend gave every series a line of its own: six of them covered half of
+/// a plot on a phone. The context's state (font, alignment, colours) is restored, on an error too.
+fn draw_row_legend(
+    ctx: &CanvasRenderingContext2d,
+    size: &PlotSize,
+    rows: &[LegendRow],
+    at: (f64, f64),
+    max_w: f64,
+) -> Result<(), PlotError> {
+    ctx.save();
+    let r = paint_row_legend(ctx, size, rows, at, max_w);
+    ctx.restore();
+    r
+}
+
+fn paint_row_legend(
+    ctx: &CanvasRenderingContext2d,
+    size: &PlotSize,
+    rows: &[LegendRow],
+    at: (f64, f64),
+    max_w: f64,
+) -> Result<(), PlotError> {
+    let row_px = size.px(LEGEND_ROW_CSS_PX);
+    let (margin, pad, swatch, gap, space) = (
+        size.px(8.0),
+        size.px(6.0),
+        size.px(14.0),
+        size.px(4.0),
+        size.px(10.0),
+    );
+    ctx.set_font(&size.font(LEGEND_FONT_CSS_PX));
+    ctx.set_text_align("left");
+    let text_w = |t: &str| ctx.measure_text(t).map(|m| m.width()).map_err(draw_err);
+    let mut widths = Vec::with_capacity(rows.len());
+    for row in rows {
+        let name = if row.name.is_empty() {
+            0.0
+        } else {
+            text_w(row.name)? + space
+        };
+        let mut entries = Vec::with_capacity(row.entries.len());
+        for (label, _, _) in &row.entries {
+            entries.push(swatch + gap + text_w(label)? + space);
+        }
+        widths.push(RowWidths { name, entries });
+    }
+    let l = layout(&widths, pad, (max_w - 2.0 * margin).max(swatch * 4.0));
+    let (x0, y0) = (at.0 + margin, at.1 + margin);
+    let h = l.lines as f64 * row_px + size.px(4.0);
+    let w = l.width - space + pad;
+    ctx.set_fill_style_str("rgba(255,255,255,0.8)");
+    ctx.fill_rect(x0, y0, w, h);
+    let border = f64::from(size.px_u(1.0));
+    ctx.set_stroke_style_str("rgb(200,200,200)");
+    ctx.set_line_width(border);
+    ctx.stroke_rect(x0 + border / 2.0, y0 + border / 2.0, w - border, h - border);
+    ctx.set_text_baseline("middle");
+    let y_of = |line: usize| y0 + size.px(2.0) + (line as f64 + 0.5) * row_px;
+    for (r, row) in rows.iter().enumerate() {
+        if !row.name.is_empty() {
+            let (line, x) = l.names[r];
+            ctx.set_fill_style_str("rgb(90,90,90)");
+            ctx.fill_text(row.name, x0 + x, y_of(line))
+                .map_err(draw_err)?;
+        }
+        for (&(label, c, lw), &(line, x)) in row.entries.iter().zip(&l.entries[r]) {
+            let (x, y, lw) = (x0 + x, y_of(line), f64::from(lw));
+            ctx.set_fill_style_str(&format!("rgb({},{},{})", c.0, c.1, c.2));
+            ctx.fill_rect(x, (y - lw / 2.0).round(), swatch, lw);
+            ctx.set_fill_style_str("rgb(0,0,0)");
+            ctx.fill_text(label, x + swatch + gap, y)
+                .map_err(draw_err)?;
+        }
+    }
+    Ok(())
+}
+
 /// A legend entry's line sample, 14 CSS px long.
 fn legend_line(
     style: ShapeStyle,
@@ -268,7 +357,12 @@ pub fn draw_series<const N: usize>(
         &y_label,
     )?;
     let mut any = false;
+    let mut legend = Vec::new();
     for layer in layers {
+        let mut row = LegendRow {
+            name: layer.name,
+            entries: Vec::new(),
+        };
         for ch in 0..N {
             let base = CHANNEL_COLORS[ch % CHANNEL_COLORS.len()];
             let (color, width) = layer.style.trace(base, &size);
@@ -276,11 +370,6 @@ pub fn draw_series<const N: usize>(
                 .buckets
                 .iter()
                 .flat_map(|b| [(b.t_s, b.min[ch]), (b.t_s, b.max[ch])]);
-            let label = if layer.name.is_empty() {
-                spec.channels[ch].to_string()
-            } else {
-                format!("{} {}", spec.channels[ch], layer.name)
-            };
             let style = ShapeStyle {
                 color: color.to_rgba(),
                 filled: false,
@@ -288,14 +377,16 @@ pub fn draw_series<const N: usize>(
             };
             chart
                 .draw_series(LineSeries::new(points, style))
-                .map_err(draw_err)?
-                .label(label)
-                .legend(legend_line(style, &size));
+                .map_err(draw_err)?;
+            row.entries.push((spec.channels[ch], color, width));
             any |= !layer.buckets.is_empty();
         }
+        legend.push(row);
     }
     if any {
-        draw_legend(&mut chart, &size)?;
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        let at = (f64::from(xs.start), f64::from(ys.start));
+        draw_row_legend(&ctx, &size, &legend, at, f64::from(xs.end - xs.start))?;
     } else {
         draw_waiting(&root, &size)?;
     }
