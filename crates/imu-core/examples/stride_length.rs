@@ -23,7 +23,7 @@
 mod trials;
 
 use imu_core::navigation::position::{track, TrackOptions};
-use imu_core::navigation::stance_detector::{stance_periods, MIN_SWING_S};
+use imu_core::navigation::stance_detector::{stance_periods, still_runs, MIN_SWING_S};
 use imu_core::navigation::strapdown::{self, NavState};
 use imu_core::navigation::zupt_eskf;
 use imu_core::Silent;
@@ -36,24 +36,6 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
     0.5 * (v[(n - 1) / 2] + v[n / 2])
-}
-
-/// Runs of true samples, as half-open ranges.
-fn runs(mask: &[bool]) -> Vec<std::ops::Range<usize>> {
-    let mut out = Vec::new();
-    let mut k = 0;
-    while k < mask.len() {
-        if mask[k] {
-            let s = k;
-            while k < mask.len() && mask[k] {
-                k += 1;
-            }
-            out.push(s..k);
-        } else {
-            k += 1;
-        }
-    }
-    out
 }
 
 /// Our stride path over Vicon's between the midpoints of `periods`, and the along-track deficit profile.
@@ -167,7 +149,7 @@ fn main() -> Result<(), String> {
         // TRIM=a,b: our stances with a samples off their start and b off their end (third column).
         if let Some((a, b)) = trim {
             let mut lab = tr.stance.clone();
-            for r in runs(&tr.stance) {
+            for r in still_runs(&tr.stance) {
                 let (s0, e0) = (r.start + a, r.end.saturating_sub(b));
                 for (k, l) in lab.iter_mut().enumerate().take(r.end).skip(r.start) {
                     *l = k >= s0 && k < e0;
@@ -200,7 +182,7 @@ fn main() -> Result<(), String> {
             } else {
                 let p = stance_periods(&labels, &rec.t_s, MIN_SWING_S);
                 if p.is_empty() {
-                    runs(&labels)
+                    still_runs(&labels)
                 } else {
                     p
                 }
