@@ -7,7 +7,7 @@
 //! change without editing code: `ZARU=sigma_rad_s` (zero-angular-rate updates in stance), `YAW=sigma_rad_s` heading hold in stance, `BGW=` gyro bias
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run, `MAG=1` (x-io: magnetometer heading updates),
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
-//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`), `GSCALE=x,y,z` / `ASCALE=x,y,z` the gyro's / accelerometer's samples scaled per axis (issue 19: 1.02 on the gyro's y lengthens the strides to 0.985 of Vicon's, median 1.05, worst 2.21; on its x or z it ruins heading, 1.7-1.9; 1.02 on every accelerometer axis gives 0.993 and 1.00 / 2.37 but would read 10.0 m/s^2 at rest, and the rest reading is g to 0.2 %: `examples/stride_length`),
+//! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`), `GSCALE=x,y,z` / `ASCALE=x,y,z` the gyro's / accelerometer's samples scaled per axis (issue 19: 1.02 on the gyro's y lengthens the strides to 0.985 of Vicon's, median 1.05, worst 2.21; on its x or z it ruins heading, 1.7-1.9; 1.02 on every accelerometer axis gives 0.993 and 1.00 / 2.37 but would read 10.0 m/s^2 at rest, and the rest reading is g to 0.2 %: `examples/stride_length`; `CLIPFIX=1` repairs the gyro where it clips (`unclip`: PyShoe's y axis flattens at about -9.1 rad/s on 7 of the 16 trials, 9-96 samples each): 2017-11-22-11-22-03 1.14 -> 1.08, 2017-11-27-11-13-10 1.25 -> 1.12, 2017-12-15-17-59-19 1.04 -> 1.00, 2017-11-27-11-11-24 0.77 -> 0.76, the rest unchanged, median 1.07 and worst 2.13 unchanged; not in the track because its level rule (7.5 rad/s) is read off this sensor, and a level-free rule (flat above 4 rad/s for 15 ms) also takes 220-400 real samples per unclipped trial),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
@@ -24,6 +24,54 @@ use imu_core::Silent;
 
 fn env_f(name: &str) -> Option<f64> {
     std::env::var(name).ok().and_then(|s| s.parse().ok())
+}
+
+/// CLIPFIX=1: a gyro axis on a plateau above 7.5 rad/s (four or more samples moving by less than 0.06 rad/s,
+/// the sensor clipping) replaced by the parabola through the three samples on either side, where that
+/// parabola reads more than the plateau.
+// Indexes on purpose: each axis is walked by sample index, neighbours on either side of a run.
+#[allow(clippy::needless_range_loop)]
+fn unclip(g: &mut [nalgebra::Vector3<f64>]) {
+    let n = g.len();
+    for ax in 0..3 {
+        let mut i = 3;
+        while i + 4 < n {
+            let flat = |k: usize| g[k][ax].abs() > 7.5 && (g[k + 1][ax] - g[k][ax]).abs() < 0.06;
+            if !flat(i) {
+                i += 1;
+                continue;
+            }
+            let mut j = i;
+            while j + 1 < n && flat(j) {
+                j += 1;
+            }
+            // The plateau is i..=j (j + 1 is its last flat sample's neighbour, also on it).
+            let end = (j + 1).min(n - 1);
+            if j - i + 1 >= 4 && end + 3 < n {
+                // Least-squares parabola in the sample index through i-3..i-1 and end+1..end+3.
+                let pts: Vec<(f64, f64)> = (i - 3..i)
+                    .chain(end + 1..end + 4)
+                    .map(|k| (k as f64 - (i + end) as f64 / 2.0, g[k][ax]))
+                    .collect();
+                let m = nalgebra::Matrix3::<f64>::from_fn(|r, c| {
+                    pts.iter().map(|p| p.0.powi((r + c) as i32)).sum()
+                });
+                let b = nalgebra::Vector3::<f64>::from_fn(|r, _| {
+                    pts.iter().map(|p| p.0.powi(r as i32) * p.1).sum()
+                });
+                if let Some(c) = m.lu().solve(&b) {
+                    for k in i..=end {
+                        let x = k as f64 - (i + end) as f64 / 2.0;
+                        let f = c[0] + c[1] * x + c[2] * x * x;
+                        if f.abs() > g[k][ax].abs() && f.signum() == g[k][ax].signum() {
+                            g[k][ax] = f;
+                        }
+                    }
+                }
+            }
+            i = j + 1;
+        }
+    }
 }
 
 fn options() -> TrackOptions {
@@ -129,6 +177,11 @@ fn main() -> Result<(), String> {
                 let fr = s - j;
                 let at = |i: f64| a[(i.max(0.0) as usize).min(n - 1)];
                 *v = at(j) * (1.0 - fr) + at(j + 1.0) * fr;
+            }
+        }
+        if env_f("CLIPFIX") == Some(1.0) {
+            if let Some(g) = uniform.gyr.as_mut() {
+                unclip(g);
             }
         }
         let rec = &uniform;

@@ -11,6 +11,9 @@
 //! freely is 0.967 of Vicon's and leaves -0.014 m/s at the footfall, so the shortfall is in the data's own
 //! integral, not in the updates, the smoother or the detector; the accelerometer reads 9.796-9.808 m/s^2 at
 //! rest in four mountings (Toronto's g 9.805), which rules out a scale error of more than about 0.2 %.
+//! The gyro clips (its y axis flat at about -9.1 rad/s, `clipped`) in 36 of the 240 swings: those integrate
+//! to 0.957 of Vicon's, the other 204 to 0.9715, so clipping adds to the shortfall where it happens but
+//! is not its cause.
 //!
 //! Trimming the stances (`TRIM=a,b`: a samples off each stance's start, b off its end, scored as PyShoe
 //! scores) lengthens the strides little and costs score: 0,8 gives 0.978 and median 1.10 (1.07 untrimmed),
@@ -83,6 +86,32 @@ fn stride_figures(
     (ratio, med)
 }
 
+/// Samples where one gyro axis sits on a plateau above 7.5 rad/s (four or more samples in a row moving by less
+/// than 0.06 rad/s): the sensor clipping. PyShoe's gyro y flattens at about -9.1 rad/s in the fast walks.
+fn clipped(gyr: &[Vector3<f64>]) -> Vec<bool> {
+    let mut out = vec![false; gyr.len()];
+    for ax in 0..3 {
+        let mut i = 0;
+        while i + 1 < gyr.len() {
+            let flat =
+                |k: usize| gyr[k][ax].abs() > 7.5 && (gyr[k + 1][ax] - gyr[k][ax]).abs() < 0.06;
+            if !flat(i) {
+                i += 1;
+                continue;
+            }
+            let mut j = i;
+            while j + 1 < gyr.len() && flat(j) {
+                j += 1;
+            }
+            if j - i + 1 >= 4 {
+                out[i..=j].iter_mut().for_each(|c| *c = true);
+            }
+            i = j + 1;
+        }
+    }
+    out
+}
+
 /// Each swing integrated freely (no update inside it) from the filter's state at the stance's last sample
 /// (its attitude and biases; velocity zero): the swing's displacement over Vicon's and the velocity left at
 /// the next stance's first sample along the stride, m/s (what the zero-velocity update there removes).
@@ -92,9 +121,10 @@ fn free_swings(
     vicon: &[Vector3<f64>],
     periods: &[std::ops::Range<usize>],
     g: f64,
-) -> (Vec<f64>, Vec<f64>) {
+) -> (Vec<f64>, Vec<f64>, Vec<bool>) {
     let (acc, gyr) = (rec.acc().unwrap(), rec.gyr().unwrap());
-    let (mut ratios, mut residuals) = (Vec::new(), Vec::new());
+    let clip = clipped(gyr);
+    let (mut ratios, mut residuals, mut clips) = (Vec::new(), Vec::new(), Vec::new());
     for w in periods.windows(2) {
         let (i, j) = (w[0].end - 1, w[1].start);
         if !(40..400).contains(&(j - i)) {
@@ -118,16 +148,18 @@ fn free_swings(
         let ed = s.p_m.xy();
         ratios.push(ed.norm() / td.norm());
         residuals.push(s.v_mps.xy().dot(&(ed / ed.norm())));
+        clips.push(clip[i..=j].iter().any(|&c| c));
     }
-    (ratios, residuals)
+    (ratios, residuals, clips)
 }
 
 fn main() -> Result<(), String> {
     let all = trials::load_all()?;
     let o = TrackOptions::default();
     let phase = std::env::var("PHASE").is_ok();
-    println!("| trial | ours (own labels) | with PyShoe's labels | with Vicon's still samples | each swing free, ours / Vicon's | velocity left at the footfall, m/s | accelerometer at rest, m/s^2 |");
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    println!("| trial | ours (own labels) | with PyShoe's labels | with Vicon's still samples | each swing free, ours / Vicon's | velocity left at the footfall, m/s | accelerometer at rest, m/s^2 | gyro samples clipped |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
+    let (mut free_clipped, mut free_clean) = (Vec::new(), Vec::new());
     let (mut free, mut resid) = (Vec::new(), Vec::new());
     let trim: Option<(usize, usize)> = std::env::var("TRIM").ok().and_then(|s| {
         let (a, b) = s.split_once(',')?;
@@ -208,7 +240,14 @@ fn main() -> Result<(), String> {
             true
         })
         .ok_or("the filter failed")?;
-        let (fr, res) = free_swings(rec, &eskf, vicon, &tr.footfalls, o.eskf().g_mps2);
+        let (fr, res, cl) = free_swings(rec, &eskf, vicon, &tr.footfalls, o.eskf().g_mps2);
+        for (r, c) in fr.iter().zip(&cl) {
+            if *c {
+                free_clipped.push(*r);
+            } else {
+                free_clean.push(*r);
+            }
+        }
         if !fr.is_empty() {
             free.push(median(fr.clone()));
             resid.push(median(res.clone()));
@@ -222,6 +261,7 @@ fn main() -> Result<(), String> {
             .map(|k| acc[k].norm())
             .collect();
         row.push(format!("{:.4}", median(rest)));
+        row.push(clipped(gyr).iter().filter(|&&c| c).count().to_string());
         println!("| {} | {} |", t.info.trial, row.join(" | "));
     }
     let m: Vec<String> = cols
@@ -229,10 +269,17 @@ fn main() -> Result<(), String> {
         .map(|c| format!("{:.4}", median(c.clone())))
         .collect();
     println!(
-        "| median | {} | {:.4} | {:+.3} | |",
+        "| median | {} | {:.4} | {:+.3} | | |",
         m.join(" | "),
         median(free),
         median(resid)
+    );
+    println!(
+        "each swing free, ours / Vicon's: {:.4} over {} swings with a clipped gyro sample, {:.4} over {} without",
+        median(free_clipped.clone()),
+        free_clipped.len(),
+        median(free_clean.clone()),
+        free_clean.len()
     );
     if let Some((a, b)) = trim {
         let worst = |v: &[f64]| v.iter().cloned().fold(0.0, f64::max);
