@@ -169,21 +169,8 @@ struct LegendRow<'a> {
 /// A time series' legend, drawn on the canvas at the plotting area's upper left (`at`, device px) on a
 /// pale box, laid out by `legend_layout` (one line per layer, its name then its channels, wrapped to
 /// `max_w`, device px). plotters' legend gave every series a line of its own: six of them covered half of
-/// a plot on a phone. The context's state (font, alignment, colours) is restored, on an error too.
+/// a plot on a phone. The caller saves and restores the context's state (font, alignment, colours).
 fn draw_row_legend(
-    ctx: &CanvasRenderingContext2d,
-    size: &PlotSize,
-    rows: &[LegendRow],
-    at: (f64, f64),
-    max_w: f64,
-) -> Result<(), PlotError> {
-    ctx.save();
-    let r = paint_row_legend(ctx, size, rows, at, max_w);
-    ctx.restore();
-    r
-}
-
-fn paint_row_legend(
     ctx: &CanvasRenderingContext2d,
     size: &PlotSize,
     rows: &[LegendRow],
@@ -386,7 +373,11 @@ pub fn draw_series<const N: usize>(
     if any {
         let (xs, ys) = chart.plotting_area().get_pixel_range();
         let at = (f64::from(xs.start), f64::from(ys.start));
-        draw_row_legend(&ctx, &size, &legend, at, f64::from(xs.end - xs.start))?;
+        // Saved and restored around the legend, on an error too, so plotters' later text keeps its state.
+        ctx.save();
+        let drawn = draw_row_legend(&ctx, &size, &legend, at, f64::from(xs.end - xs.start));
+        ctx.restore();
+        drawn?;
     } else {
         draw_waiting(&root, &size)?;
     }
