@@ -18,7 +18,7 @@ for t in tests/web_ui_*.rs; do
   [ -e "$t" ] || continue
   name=$(basename "$t" .rs)
   log="test-output/$name.log"
-  cargo test --target wasm32-unknown-unknown --test "$name" 2>&1 | tee "$log"
+  cargo test --profile wasm-test --target wasm32-unknown-unknown --test "$name" 2>&1 | tee "$log"
   line=$(grep -E "^test result:" "$log" | tail -1)
   p=$(sed -nE 's/.* ([0-9]+) passed.*/\1/p' <<<"$line")
   f=$(sed -nE 's/.* ([0-9]+) failed.*/\1/p' <<<"$line")

@@ -13,4 +13,4 @@ printf '\n==== web plumbing, native (source, storage, worker modules)\n'
 cargo test -p imu-lab-web --lib -- source:: storage:: worker::
 
 printf '\n==== web plumbing in headless Chromium (web_serial, web_storage, web_worker)\n'
-cargo test -p imu-lab-web --target wasm32-unknown-unknown --test web_serial --test web_storage --test web_worker
+cargo test --profile wasm-test -p imu-lab-web --target wasm32-unknown-unknown --test web_serial --test web_storage --test web_worker

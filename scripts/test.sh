@@ -25,7 +25,7 @@ cargo test --workspace
 step "wasm tests in headless Chromium (imu-core)"
 export CHROMEDRIVER=/usr/bin/chromedriver
 export WASM_BINDGEN_TEST_TIMEOUT=600
-cargo test -p imu-core --target wasm32-unknown-unknown --test wasm
+cargo test --profile wasm-test -p imu-core --target wasm32-unknown-unknown --test wasm
 
 step "web app: sources, Web Serial fake, storage, worker (native and headless Chromium)"
 bash scripts/test-web.sh
