@@ -47,7 +47,6 @@ pub fn PositionScreen() -> impl IntoView {
         ps.job,
     );
     let hold_heading = ps.hold_heading;
-    // Whether a track is shown (the plots exist only then).
     let error = ps.error;
     // Whether a track is shown (the plots exist only then).
     let has_track = Memo::new(move |_| result.with(Option::is_some));

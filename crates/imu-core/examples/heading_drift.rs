@@ -11,6 +11,8 @@
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time for every trial.
 
+#[path = "../benches/common/gyro_clipping.rs"]
+mod gyro_clipping;
 #[path = "../benches/common/heading.rs"]
 mod heading;
 #[path = "../benches/common/pyshoe_trials.rs"]
@@ -26,50 +28,34 @@ fn env_f(name: &str) -> Option<f64> {
     std::env::var(name).ok().and_then(|s| s.parse().ok())
 }
 
-/// CLIPFIX=1: a gyro axis on a plateau above 7.5 rad/s (four or more samples moving by less than 0.06 rad/s,
-/// the sensor clipping) replaced by the parabola through the three samples on either side, where that
-/// parabola reads more than the plateau.
-// Indexes on purpose: each axis is walked by sample index, neighbours on either side of a run.
-#[allow(clippy::needless_range_loop)]
+/// CLIPFIX=1: each run where a gyro axis clips (`gyro_clipping::clipped_runs`, through its last flat sample's
+/// successor) replaced by the least-squares parabola in the sample index through the three samples on
+/// either side, where that parabola reads more than the plateau.
 fn unclip(g: &mut [nalgebra::Vector3<f64>]) {
     let n = g.len();
-    for ax in 0..3 {
-        let mut i = 3;
-        while i + 4 < n {
-            let flat = |k: usize| g[k][ax].abs() > 7.5 && (g[k + 1][ax] - g[k][ax]).abs() < 0.06;
-            if !flat(i) {
-                i += 1;
-                continue;
+    for (ax, i, j) in gyro_clipping::clipped_runs(g) {
+        let end = j + 1;
+        if i < 3 || end + 3 >= n {
+            continue;
+        }
+        let mid = (i + end) as f64 / 2.0;
+        let pts: Vec<(f64, f64)> = (i - 3..i)
+            .chain(end + 1..end + 4)
+            .map(|k| (k as f64 - mid, g[k][ax]))
+            .collect();
+        let m = nalgebra::Matrix3::<f64>::from_fn(|r, c| {
+            pts.iter().map(|p| p.0.powi((r + c) as i32)).sum()
+        });
+        let b = nalgebra::Vector3::<f64>::from_fn(|r, _| {
+            pts.iter().map(|p| p.0.powi(r as i32) * p.1).sum()
+        });
+        let Some(c) = m.lu().solve(&b) else { continue };
+        for (k, v) in g.iter_mut().enumerate().take(end + 1).skip(i) {
+            let x = k as f64 - mid;
+            let f = c[0] + c[1] * x + c[2] * x * x;
+            if f.abs() > v[ax].abs() && f.signum() == v[ax].signum() {
+                v[ax] = f;
             }
-            let mut j = i;
-            while j + 1 < n && flat(j) {
-                j += 1;
-            }
-            // The plateau is i..=j (j + 1 is its last flat sample's neighbour, also on it).
-            let end = (j + 1).min(n - 1);
-            if j - i + 1 >= 4 && end + 3 < n {
-                // Least-squares parabola in the sample index through i-3..i-1 and end+1..end+3.
-                let pts: Vec<(f64, f64)> = (i - 3..i)
-                    .chain(end + 1..end + 4)
-                    .map(|k| (k as f64 - (i + end) as f64 / 2.0, g[k][ax]))
-                    .collect();
-                let m = nalgebra::Matrix3::<f64>::from_fn(|r, c| {
-                    pts.iter().map(|p| p.0.powi((r + c) as i32)).sum()
-                });
-                let b = nalgebra::Vector3::<f64>::from_fn(|r, _| {
-                    pts.iter().map(|p| p.0.powi(r as i32) * p.1).sum()
-                });
-                if let Some(c) = m.lu().solve(&b) {
-                    for k in i..=end {
-                        let x = k as f64 - (i + end) as f64 / 2.0;
-                        let f = c[0] + c[1] * x + c[2] * x * x;
-                        if f.abs() > g[k][ax].abs() && f.signum() == g[k][ax].signum() {
-                            g[k][ax] = f;
-                        }
-                    }
-                }
-            }
-            i = j + 1;
         }
     }
 }

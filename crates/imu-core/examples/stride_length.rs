@@ -21,6 +21,8 @@
 //!
 //! `cargo run --release -p imu-core --example stride_length` (`PHASE=1` prints the per-trial profiles).
 
+#[path = "../benches/common/gyro_clipping.rs"]
+mod gyro_clipping;
 #[path = "../benches/common/pyshoe_trials.rs"]
 #[allow(dead_code)]
 mod trials;
@@ -86,28 +88,11 @@ fn stride_figures(
     (ratio, med)
 }
 
-/// Samples where one gyro axis sits on a plateau above 7.5 rad/s (four or more samples in a row moving by less
-/// than 0.06 rad/s): the sensor clipping. PyShoe's gyro y flattens at about -9.1 rad/s in the fast walks.
+/// Samples where one gyro axis sits on a clipped plateau (`gyro_clipping::clipped_runs`).
 fn clipped(gyr: &[Vector3<f64>]) -> Vec<bool> {
     let mut out = vec![false; gyr.len()];
-    for ax in 0..3 {
-        let mut i = 0;
-        while i + 1 < gyr.len() {
-            let flat =
-                |k: usize| gyr[k][ax].abs() > 7.5 && (gyr[k + 1][ax] - gyr[k][ax]).abs() < 0.06;
-            if !flat(i) {
-                i += 1;
-                continue;
-            }
-            let mut j = i;
-            while j + 1 < gyr.len() && flat(j) {
-                j += 1;
-            }
-            if j - i + 1 >= 4 {
-                out[i..=j].iter_mut().for_each(|c| *c = true);
-            }
-            i = j + 1;
-        }
+    for (_, i, j) in gyro_clipping::clipped_runs(gyr) {
+        out[i..=j].iter_mut().for_each(|c| *c = true);
     }
     out
 }
