@@ -6,6 +6,7 @@
 //! (RTS) unless `--forward-only`. The gyro samples are read as the recording's source declares them
 //! (`io::provenance::declared_gyro_stamp`: x-io and the firmware board point samples, PyShoe and the
 //! simulated board interval means; an imu-lab CSV by its `# source:` line), unless `--gyro-stamp` says.
+//! `--north-up` writes it with x east and y magnetic north (`Track::turn_north_up`).
 
 use clap::Args as ClapArgs;
 use imu_core::calibration::calibration_file::from_json;
@@ -72,6 +73,11 @@ pub struct Args {
     /// along corridors: it bends a walk that is not along dominant directions.
     #[arg(long)]
     pub drift_elimination: bool,
+    /// Write the track north-up: x east, y magnetic north (from the start's field, once a later stance
+    /// confirmed it; declination not applied). Needs the magnetometer (`--cal` with one, or
+    /// `--magnetometer true`).
+    #[arg(long)]
+    pub north_up: bool,
 }
 
 /// `--gyro-stamp`'s value.
@@ -167,8 +173,17 @@ pub fn run(args: Args) -> Result<(), String> {
         }
         None => None,
     };
-    let t =
+    let mut t =
         track(&imported.recording, cal.as_ref(), &opts, &mut Silent).map_err(|e| e.to_string())?;
+    let north_line = if args.north_up {
+        let north = t.turn_north_up().map_err(|e| format!("--north-up: {e}"))?;
+        Some(format!(
+            "written north-up: x east, y magnetic north (the track's own x axis pointed at a bearing of {:.0} deg)",
+            north.x_bearing_deg()
+        ))
+    } else {
+        None
+    };
     std::fs::write(&args.out, track_csv(&t))
         .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
     println!(
@@ -179,6 +194,9 @@ pub fn run(args: Args) -> Result<(), String> {
         args.out.display()
     );
     println!("{stamp_line}");
+    if let Some(l) = north_line {
+        println!("{l}");
+    }
     if let Some(note) = t.summary.heading_note() {
         println!("{note}");
     }

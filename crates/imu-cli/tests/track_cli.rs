@@ -314,3 +314,72 @@ fn the_gyro_samples_are_read_as_the_source_declares() {
         assert!(stdout.contains(read_as), "{source}: {stdout}");
     }
 }
+
+/// `--north-up` (issue 19 item 2): on x-io's corridor walk with its calibrated magnetometer, a later
+/// stance confirms the start's field, and the track is written turned about the vertical by 90 deg minus
+/// the bearing it prints: the end point keeps its distance and turns by that angle. Where no later stance
+/// agrees (the straight line's start field is disturbed) and without the magnetometer, it refuses and says
+/// why.
+#[test]
+fn north_up_turns_the_track_or_says_why_not() {
+    let corridor = fixture("xio-gait/stairsAndCorridor_CalInertialAndMag.csv");
+    let (plain, _) = track_run(&corridor, &["--magnetometer", "true"], "mag.csv");
+    let (up, stdout) = track_run(
+        &corridor,
+        &["--magnetometer", "true", "--north-up"],
+        "north-up.csv",
+    );
+    println!("{stdout}");
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("written north-up"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    let bearing: f64 = line
+        .split("bearing of ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!(stdout.contains("later stance agreed"), "{stdout}");
+    let (a, b) = (last_position(&plain), last_position(&up));
+    assert!(
+        (a.0.hypot(a.1) - b.0.hypot(b.1)).abs() < 1e-3,
+        "{a:?} {b:?}"
+    );
+    assert!(
+        (a.2 - b.2).abs() < 1e-6,
+        "the height is not turned: {a:?} {b:?}"
+    );
+    let turn = (b.1.atan2(b.0) - a.1.atan2(a.0)).to_degrees();
+    let expected = 90.0 - bearing;
+    let diff = (turn - expected + 540.0).rem_euclid(360.0) - 180.0;
+    assert!(
+        diff.abs() < 0.6,
+        "turned {turn:.2} deg, expected {expected} deg"
+    );
+
+    for (file, extra, why) in [
+        (
+            "xio-gait/straightLine_CalInertialAndMag.csv",
+            &["--magnetometer", "true", "--north-up"][..],
+            "magnetic north unknown",
+        ),
+        (
+            "xio-gait/straightLine_CalInertialAndMag.csv",
+            &["--north-up"][..],
+            "north-up needs the magnetometer",
+        ),
+    ] {
+        let o = bin()
+            .arg("track")
+            .arg(fixture(file))
+            .arg("--out")
+            .arg(tmp("refused.csv"))
+            .args(extra)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        assert!(stderr.contains(why), "{extra:?}: {stderr}");
+    }
+}

@@ -62,7 +62,10 @@ fn calibrate_board() -> CalibrationSet {
 
 /// A walk with turns at the stops: a 1 m x 0.6 m rectangle, each side a minimum-jerk move, each corner a
 /// 90 degree turn in place about the vertical, with still holds between (the ZUPTs of a hand-moved board).
-struct RectangleWalk;
+/// It starts along `start_rad` (counter-clockwise from the world's x, east).
+struct RectangleWalk {
+    start_rad: f64,
+}
 
 const HOLD_S: f64 = 1.0;
 const MOVE_S: f64 = 2.0;
@@ -75,10 +78,13 @@ fn min_jerk(tau: f64) -> f64 {
 }
 
 impl RectangleWalk {
+    /// Starting east.
+    const EAST: RectangleWalk = RectangleWalk { start_rad: 0.0 };
+
     /// Heading (rad) and position (m) at `t_s`: 2 s hold, then per side move, hold, turn, hold.
     fn state(&self, t_s: f64) -> (f64, Vector3<f64>) {
         let mut t = t_s - 2.0;
-        let mut heading: f64 = 0.0;
+        let mut heading: f64 = self.start_rad;
         let mut p = Vector3::zeros();
         for &len in &SIDES {
             let dir = Vector3::new(heading.cos(), heading.sin(), 0.0);
@@ -221,10 +227,10 @@ fn whole_board_calibration_tracks_like_ideal_sensors() {
         line.total_distance_m(),
         &set,
     );
-    let walk = RectangleWalk;
+    let walk = RectangleWalk::EAST;
     let turns = compare(
         "walk with turns",
-        Scenario::Custom(Arc::new(RectangleWalk)),
+        Scenario::Custom(Arc::new(RectangleWalk::EAST)),
         walk.distance_m(),
         &set,
     );
@@ -277,8 +283,8 @@ fn whole_board_calibration_tracks_like_ideal_sensors() {
     );
     let bad_walk = compare(
         "walk with turns, gyro turned 3 deg",
-        Scenario::Custom(Arc::new(RectangleWalk)),
-        RectangleWalk.distance_m(),
+        Scenario::Custom(Arc::new(RectangleWalk::EAST)),
+        RectangleWalk::EAST.distance_m(),
         &bad,
     );
     eprintln!(
@@ -294,4 +300,93 @@ fn whole_board_calibration_tracks_like_ideal_sensors() {
         100.0 * turns.calibrated,
         100.0 * bad_walk.calibrated
     );
+}
+
+/// Largest distance between two tracks that both start at the origin, m (no rotation fitted).
+fn deviation(est: &[Vector3<f64>], truth: &[Vector3<f64>]) -> f64 {
+    est.iter()
+        .zip(truth)
+        .map(|(e, t)| ((e - est[0]) - (t - truth[0])).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Issue 19 item 2, "the track can be drawn north-up": the walk with turns starting 50 deg from east
+/// (the track's own frame then starts 50 deg off the world's), tracked with the magnetometer. Turned
+/// north-up (`MagneticNorth`, from the start's field) it matches the simulation's world (x east, y north)
+/// within 1 % of the path with no rotation fitted, for ideal sensors and for the distorted board
+/// calibrated as the page does it (whose accelerometer-first body frame is turned by a gauge yaw that
+/// north-up removes too). A steel desk at the start (a 10 uT offset while the board stands there) leaves
+/// north unconfirmed: no later stance agrees with the start's field.
+#[test]
+fn north_up_tracks_lie_in_the_world_frame_without_a_fitted_turn() {
+    let walk = || {
+        Scenario::Custom(Arc::new(RectangleWalk {
+            start_rad: 50f64.to_radians(),
+        }))
+    };
+    let sim = |distortions| {
+        simulate(&SimConfig {
+            scenario: walk(),
+            seed: 1,
+            rate_hz: 200.0,
+            noise: Noise::Datasheet,
+            distortions,
+            ..SimConfig::default()
+        })
+        .unwrap()
+    };
+    let opts = TrackOptions {
+        magnetometer: Some(true),
+        ..TrackOptions::hand_held()
+    };
+    let ideal = sim(Distortions::none());
+    let length = path_length(&ideal.truth.position_m);
+    let check = |name: &str, rec: &Recording, cal: Option<&CalibrationSet>| {
+        let t = track(rec, cal, &opts, &mut Silent).unwrap();
+        let north = t.summary.north.expect("the magnetometer was used");
+        eprintln!("{name}: {}; {}", t.summary.heading, north.sentence());
+        assert!(north.is_confirmed(), "{name}: {}", north.sentence());
+        let up = north.rotate(&t.position_m);
+        let (turned, as_is) = (
+            deviation(&up, &ideal.truth.position_m) / length,
+            deviation(&t.position_m, &ideal.truth.position_m) / length,
+        );
+        eprintln!(
+            "{name}: north-up {:.2} % of the {length:.2} m path, in the track's own frame {:.2} %",
+            100.0 * turned,
+            100.0 * as_is
+        );
+        assert!(turned <= BOUND, "{name}: north-up {:.2} %", 100.0 * turned);
+        assert!(
+            as_is > 10.0 * BOUND,
+            "{name}: the check cannot fail ({:.2} %)",
+            100.0 * as_is
+        );
+        t
+    };
+    check("ideal sensors", &ideal.recording, None);
+    let set = calibrate_board();
+    assert!(set.magnetometer.is_some());
+    check(
+        "calibrated board",
+        &sim(Distortions::thesis()).recording,
+        Some(&set),
+    );
+
+    let mut desk = ideal.recording.clone();
+    let t_s = desk.t_s.clone();
+    for (m, t) in desk.mag.as_mut().unwrap().iter_mut().zip(&t_s) {
+        if *t < 2.0 {
+            *m += Vector3::new(10.0, 0.0, 0.0);
+        }
+    }
+    let t = track(&desk, None, &opts, &mut Silent).unwrap();
+    let north = t.summary.north.unwrap();
+    eprintln!(
+        "steel desk at the start: {}; {}",
+        t.summary.heading,
+        north.sentence()
+    );
+    assert_eq!(north.confirmed_by, 0, "{}", north.sentence());
+    assert!(!north.is_confirmed() && t.summary.to_string().contains("cannot be drawn north-up"));
 }

@@ -9,6 +9,7 @@ pub mod error_state;
 pub mod ground_truth;
 pub mod level_floor;
 pub mod mag_heading;
+pub mod magnetic_north;
 pub mod motion_mode;
 pub mod position;
 pub mod pyshoe_score;

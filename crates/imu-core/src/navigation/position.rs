@@ -11,6 +11,7 @@ use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::drift_elimination::{HdeCounts, HdeOptions};
 use crate::navigation::level_floor::LevelFloorOptions;
 use crate::navigation::mag_heading::MagCounts;
+use crate::navigation::magnetic_north::MagneticNorth;
 use crate::navigation::stance_detector::{
     detect_stances, stance_onsets, Detector, StanceDetection, StanceOptions, MIN_SWING_S,
 };
@@ -267,6 +268,18 @@ pub enum TrackError {
     Cancelled,
 }
 
+/// Why a track cannot be turned north-up (`Track::turn_north_up`).
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum NorthUpError {
+    #[error(
+        "north-up needs the magnetometer: track with a magnetometer calibration applied, or turn the magnetometer on for a recording whose magnetometer is calibrated already (as x-io's CalInertialAndMag files)"
+    )]
+    NoMagnetometer,
+    /// The start's field was not confirmed by a later stance (`MagneticNorth::sentence` says so).
+    #[error("{0}")]
+    Unconfirmed(String),
+}
+
 /// The summary line of a track.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackSummary {
@@ -301,6 +314,10 @@ pub struct TrackSummary {
     /// The magnetometer's stances: updates taken and stances refused, by reason (all zero without one).
     #[serde(default)]
     pub heading: MagCounts,
+    /// Magnetic north from the start's field, when the magnetometer was used (`magnetic_north`): the
+    /// track can be drawn north-up once a later stance confirmed it.
+    #[serde(default)]
+    pub north: Option<MagneticNorth>,
     /// Heuristic drift elimination's strides, when on (`None`: off).
     #[serde(default)]
     pub drift_elimination: Option<HdeCounts>,
@@ -353,6 +370,9 @@ impl std::fmt::Display for TrackSummary {
         if let Some(c) = self.drift_elimination {
             write!(f, "; {c}")?;
         }
+        if let Some(n) = self.north {
+            write!(f, "; {}", n.sentence())?;
+        }
         Ok(())
     }
 }
@@ -371,6 +391,20 @@ pub struct Track {
     /// The stances, one per footfall, as sample index ranges (`stance_detector::footfalls`).
     pub footfalls: Vec<std::ops::Range<usize>>,
     pub summary: TrackSummary,
+}
+
+impl Track {
+    /// Turns positions and velocities about the vertical so that x is east and y magnetic north
+    /// (`MagneticNorth::north_up`), once a later stance confirmed the start's field; returns that north.
+    pub fn turn_north_up(&mut self) -> Result<MagneticNorth, NorthUpError> {
+        let north = self.summary.north.ok_or(NorthUpError::NoMagnetometer)?;
+        if !north.is_confirmed() {
+            return Err(NorthUpError::Unconfirmed(north.sentence()));
+        }
+        self.position_m = north.rotate(&self.position_m);
+        self.velocity_mps = north.rotate(&self.velocity_mps);
+        Ok(north)
+    }
 }
 
 /// Tracks the position of the board over a recording (accelerometer and gyrometer needed; the
@@ -410,7 +444,8 @@ pub fn track(
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
-    let (position_m, velocity_mps, heading, hde, height_resets, smoothed) = match opts.method {
+    let (position_m, velocity_mps, heading, north, hde, height_resets, smoothed) = match opts.method
+    {
         TrackMethod::Zupt => {
             let eo = opts.eskf();
             let mut cancelled = false;
@@ -425,6 +460,8 @@ pub fn track(
                     o.position_m,
                     o.velocity_mps,
                     o.heading,
+                    o.mag_ref
+                        .map(|r| MagneticNorth::new(&r, o.heading_confirmations)),
                     opts.drift_elimination.map(|_| o.drift_elimination),
                     o.height_updates,
                     o.smoothed,
@@ -449,6 +486,7 @@ pub fn track(
                 out.position_m,
                 out.velocity_mps,
                 MagCounts::default(),
+                None,
                 None,
                 0,
                 false,
@@ -476,6 +514,7 @@ pub fn track(
         smoothed,
         heading_updates: heading.taken,
         heading,
+        north,
         drift_elimination: hde,
         height_resets,
         drift_budget: drift_budget(&inputs, 1.0),

@@ -582,6 +582,11 @@ pub struct EskfTrack {
     pub bias_g: Vector3<f64>,
     /// Magnetometer heading updates applied (one per clean stance) and the stances refused, by reason.
     pub heading: MagCounts,
+    /// The start's field (what the heading updates hold to), when a magnetometer was given.
+    pub mag_ref: Option<MagReference>,
+    /// Heading updates taken at stances after the one the start's field was read in: each a field that
+    /// agreed with the start's elsewhere (`magnetic_north`).
+    pub heading_confirmations: usize,
     /// Number of level-floor height updates applied (one per still sample once its floor is known).
     pub height_updates: usize,
     /// Final 1-sigma position uncertainty (root of the trace of the position block), m.
@@ -652,6 +657,7 @@ pub fn run(
         f.mag_ref = MagReference::from_body(&q0, &mean_m);
     }
     let mut out = EskfTrack {
+        mag_ref: f.mag_ref,
         position_m: Vec::with_capacity(n),
         velocity_mps: Vec::with_capacity(n),
         orientation: Vec::with_capacity(n),
@@ -711,6 +717,9 @@ pub fn run(
                         Verdict::Clean { heading_rad } => {
                             if f.update_heading(heading_rad) {
                                 out.heading.taken += 1;
+                                if k >= still_run.end {
+                                    out.heading_confirmations += 1;
+                                }
                             } else {
                                 out.heading.gated += 1;
                             }
