@@ -1,7 +1,8 @@
 // End-to-end checks of the Position screen (issue 12 item 1): the mounting is chosen from the recording
 // (a foot-mounted walk file is tracked as a walk, not as a board pushed on a table), the choice is said in a
 // sentence, and the user can override it. Before a track exists the screen shows no empty plot frames; the
-// "hold heading to the building's corridors" tick (heuristic drift elimination) reaches the track.
+// "hold heading to the building's corridors" tick (heuristic drift elimination) reaches the track, and so does
+// the magnetometer tick, whose confirmed north lets the track be drawn north-up (issue 19 item 2).
 // Called by e2e.mjs with its harness: { check, assert, waitFor, browser, context, page, shot, OUT, TMP, DIST, server, pageErrors }.
 // Runs on a page of its own.
 
@@ -17,6 +18,9 @@ const TRIAL = path.join(here, '..', 'tests', 'fixtures', 'pyshoe-vicon', '2017-1
 const PYSHOE_BEST_M = 0.029;
 // x-io's corridor walk: one straight stretch there and back, where drift elimination takes building-axis updates.
 const LINE = path.join(here, '..', 'tests', 'fixtures', 'xio-gait', 'straightLine_CalInertialAndMag.csv');
+// x-io's corridor and stairs walk: its magnetometer (calibrated by x-io) is clean at the start and at a later
+// stance, so the track gets a confirmed magnetic north (the native test gives its bearing, 305 deg).
+const CORRIDOR = path.join(here, '..', 'tests', 'fixtures', 'xio-gait', 'stairsAndCorridor_CalInertialAndMag.csv');
 const num = (text) => Number((String(text).match(/-?\d+(\.\d+)?/) || [NaN])[0]);
 
 export async function runPositionChecks(h) {
@@ -202,6 +206,93 @@ export async function runPositionChecks(h) {
     await page.selectOption('#position-method', 'zupt');
     await page.selectOption('#position-mode', 'auto');
     return `ticked: ${held.match(/\d+ building-axis heading updates \([^)]*\)/)[0]}; unticked: none said; plots ${plots.join(', ')}`;
+  });
+
+  await check("Position 12: the magnetometer tick (off without a calibration, keyboard-operable) reaches the track of x-io's corridor walk, whose summary gives magnetic north; north-up then turns the plots (east / north axes, the end point turned by 90 deg minus the bearing, its distance kept) and is refused with a reason where north is unknown; fits 390 px", async () => {
+    await page.click('#tab-live');
+    await page.selectOption('#source-kind', 'file');
+    await page.setInputFiles('#recording-import', CORRIDOR);
+    await waitFor(async () => /file: stairsAndCorridor_CalInertialAndMag\.csv/.test(await page.locator('#source-name').innerText()),
+      20000, 'the corridor walk imported');
+    await page.click('#tab-position');
+    await page.selectOption('#position-method', 'zupt');
+    await page.selectOption('#position-mode', 'foot');
+    const mag = page.locator('#position-magnetometer');
+    const up = page.locator('#position-north-up');
+    assert(!(await mag.isDisabled()), 'the magnetometer tick is not offered for a recording with a magnetometer');
+    assert(!(await mag.isChecked()), 'the magnetometer is on without a calibration');
+    const byLabel = page.getByLabel('Heading from the magnetometer where its field is clean');
+    assert((await byLabel.count()) === 1 && (await byLabel.getAttribute('id')) === 'position-magnetometer', 'the label does not name the tick');
+    const help = await page.locator(`#${await mag.getAttribute('aria-describedby')}`).innerText();
+    assert(/norm within 3 %/.test(help) && /calibrated/.test(help), help);
+    const track = async () => {
+      const before = await page.locator('#position-summary-line').innerText().catch(() => '');
+      await page.click('#position-compute');
+      return waitFor(async () => {
+        if (await page.locator('#position-progress').count()) return '';
+        const l = await page.locator('#position-summary-line').innerText().catch(() => '');
+        return l && l !== before ? l : '';
+      }, 60000, 'the corridor walk tracked');
+    };
+    const plain = await track();
+    assert(/0 magnetometer heading updates/.test(plain) && !/magnetic north/.test(plain), plain.slice(-300));
+    assert(await up.isDisabled(), 'north-up offered for a track without the magnetometer');
+    const whyNot = await page.locator('#position-north-up-help').innerText();
+    assert(/did not use the magnetometer/.test(whyNot), whyNot);
+    const endOf = async () => {
+      const cells = await page.locator('#position-summary td').allInnerTexts();
+      const i = cells.findIndex((c) => c.startsWith('end position'));
+      return { label: cells[i], xyz: cells[i + 1].split(',').map((v) => Number(v.replace(/[^\d.-]/g, ''))) };
+    };
+    // By keyboard: Space ticks the magnetometer on.
+    await mag.focus();
+    await page.keyboard.press('Space');
+    assert(await mag.isChecked(), 'Space did not tick the magnetometer');
+    const withMag = await track();
+    const taken = num(withMag.match(/(\d+) magnetometer heading updates/)?.[1]);
+    const bearing = num(withMag.match(/points at a bearing of (\d+) deg/)?.[1]);
+    assert(taken > 0 && Number.isFinite(bearing), withMag.slice(-400));
+    assert(/later stances? agreed with it/.test(withMag), withMag.slice(-300));
+    assert(!(await up.isDisabled()), 'north-up not offered for a track with a confirmed north');
+    const own = await endOf();
+    await up.focus();
+    await page.keyboard.press('Space');
+    assert(await up.isChecked(), 'Space did not tick north-up');
+    await page.waitForTimeout(400);
+    const turned = await endOf();
+    assert(turned.label === 'end position east, north, up', turned.label);
+    const [a, b] = [own.xyz, turned.xyz];
+    const dist = (p) => Math.hypot(p[0], p[1]);
+    assert(Math.abs(dist(a) - dist(b)) < 0.01 && Math.abs(a[2] - b[2]) < 0.002, `end ${a} -> ${b}`);
+    const turn = (Math.atan2(b[1], b[0]) - Math.atan2(a[1], a[0])) * 180 / Math.PI;
+    const off = ((turn - (90 - bearing)) % 360 + 540) % 360 - 180;
+    assert(Math.abs(off) < 1, `turned ${turn.toFixed(1)} deg, expected ${90 - bearing}`);
+    const pathLabel = await page.locator('#position-path').getAttribute('aria-label');
+    assert(/north up/.test(pathLabel), pathLabel.slice(0, 200));
+    const xyzLabel = await page.locator('#position-xyz').getAttribute('aria-label');
+    assert(/east/.test(xyzLabel) && /north/.test(xyzLabel), xyzLabel.slice(0, 200));
+    const phone = await fitsPhone(page, '.screen.position .hold-heading');
+    assert(phone.ok, `at 390 px: ${JSON.stringify(phone.fit)}`);
+
+    // The straight line's start field is disturbed (no later stance agrees): north-up is refused, saying why.
+    await page.click('#tab-live');
+    await page.setInputFiles('#recording-import', LINE);
+    await waitFor(async () => /file: straightLine_CalInertialAndMag\.csv/.test(await page.locator('#source-name').innerText()),
+      20000, 'the straight line imported');
+    await page.click('#tab-position');
+    assert(await mag.isChecked(), 'the magnetometer tick did not stay');
+    const line = await track();
+    assert(/magnetic north unknown/.test(line), line.slice(-300));
+    assert(await up.isDisabled(), 'north-up offered where north is unknown');
+    const refused = await page.locator('#position-north-up-help').innerText();
+    assert(/cannot be drawn north-up/.test(refused), refused);
+    const lineEnd = await endOf();
+    assert(lineEnd.label === 'end position x, y, z', `north-up drawn without a north: ${lineEnd.label}`);
+    await page.uncheck('#position-north-up').catch(() => {});
+    await mag.focus();
+    await page.keyboard.press('Space');
+    assert(!(await mag.isChecked()), 'Space did not untick the magnetometer');
+    return `${taken} heading updates, x axis at bearing ${bearing} deg; end ${a.join(', ')} -> ${b.join(', ')} (turned ${turn.toFixed(1)} deg); straight line: "${refused.slice(0, 120)}"`;
   });
   await page.close();
 }

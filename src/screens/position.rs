@@ -13,11 +13,13 @@ use leptos::html::Canvas;
 use leptos::prelude::*;
 use nalgebra::Vector3;
 
+use imu_core::navigation::magnetic_north::MagneticNorth;
 use imu_core::navigation::motion_mode::{choose_mode, MotionMode};
 
 use super::frame_note::heading_gauge_note;
 use super::position_jobs::{
     failed_sentence, parse_threshold, plain_result, track_job, track_result, Algo, PositionResult,
+    TrackChoices,
 };
 use super::position_state::{algo_label, use_position_state, Computed};
 use crate::plot::{decimate, draw_path, draw_series, Layer, LayerStyle, PlotCanvas, SeriesSpec};
@@ -27,6 +29,20 @@ use crate::worker::client::measured;
 /// What the screen says before a track exists (no empty plot frames are shown).
 const PLACEHOLDER: &str =
     "Press Compute to track the current recording: its position, path and velocity plots appear here.";
+
+/// What the magnetometer tick does, beside it.
+const MAG_HINT: &str = "Each stance's field must match the start's (norm within 3 %, dip within 2 deg), hold steady and pass \
+    a chi-square gate before it turns heading; the summary counts the stances taken and refused. It needs a calibrated \
+    magnetometer (a calibration with one applied, or a file calibrated already, as x-io's CalInertialAndMag): an \
+    uncalibrated one's field changes with the board's attitude, and every stance is refused. ZUPT filter only.";
+
+/// `s` with its first letter in capitals (the core's sentences start in lower case to follow a semicolon).
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
 
 fn cols(v: &[Vector3<f64>]) -> Vec<[f64; 3]> {
     v.iter().map(|p| [p.x, p.y, p.z]).collect()
@@ -46,8 +62,30 @@ pub fn PositionScreen() -> impl IntoView {
         ps.truth,
         ps.job,
     );
-    let hold_heading = ps.hold_heading;
+    let (hold_heading, use_mag, north_up) = (ps.hold_heading, ps.use_mag, ps.north_up);
     let error = ps.error;
+    // Whether the recording has a magnetometer, and the magnetometer tick as it stands (the user's, or the
+    // default: on when the calibration applied has a magnetometer).
+    let has_mag = move || {
+        state.recording_len.track();
+        state.recording_version.track();
+        state.recording.with_value(|r| r.mag.is_some())
+    };
+    let mag_on = move || {
+        has_mag()
+            && use_mag.get().unwrap_or_else(|| {
+                state
+                    .recording_calibration()
+                    .is_some_and(|c| c.magnetometer.is_some())
+            })
+    };
+    // The north the plots are turned by: the shown track's, once confirmed, when the tick is on and the
+    // path is not drawn aligned to a file's ground truth.
+    let turned_by = move || {
+        let n = result.with(|r| r.as_ref().and_then(|d| d.north))?;
+        let no_truth = truth.with(|t| !matches!(t, Some(Ok(_))));
+        (north_up.get() && n.is_confirmed() && no_truth).then_some(n)
+    };
     // Whether a track is shown (the plots exist only then).
     let has_track = Memo::new(move |_| result.with(Option::is_some));
     // A failed Compute: says why and keeps the track already shown.
@@ -121,10 +159,23 @@ pub fn PositionScreen() -> impl IntoView {
         // The gyro samples are read as the recording's source declares them (`provenance::gyro_stamp`).
         let board = state.recording_board.get_untracked();
         let hold = ps.hold_heading.get_untracked();
+        // The tick as shown (None only where it follows the default and no magnetometer exists).
+        let magnetometer = Some(untrack(mag_on));
         let track = measured("imu-lab:job-build", || {
-            state
-                .recording
-                .with_value(|rec| track_job(rec, cal, method, hand_held, threshold, &board, hold))
+            state.recording.with_value(|rec| {
+                track_job(
+                    rec,
+                    cal,
+                    &TrackChoices {
+                        method,
+                        hand_held,
+                        threshold,
+                        board: &board,
+                        hold_heading: hold,
+                        magnetometer,
+                    },
+                )
+            })
         });
         let track = match track {
             Ok(j) => j,
@@ -147,6 +198,7 @@ pub fn PositionScreen() -> impl IntoView {
     };
     Effect::new(move |_| {
         let Some(d) = result.get() else { return };
+        let north = turned_by();
         let columns = 600;
         // Not metres when the data was not in SI: the axes say so.
         let not_si = untrack(units_warning).is_some();
@@ -165,7 +217,11 @@ pub fn PositionScreen() -> impl IntoView {
                 let spec = SeriesSpec {
                     title,
                     unit,
-                    channels: ["x", "y", "z"],
+                    channels: if north.is_some() {
+                        ["east", "north", "up"]
+                    } else {
+                        ["x", "y", "z"]
+                    },
                     x_range: None,
                 };
                 let _ = draw_series(
@@ -179,8 +235,19 @@ pub fn PositionScreen() -> impl IntoView {
                 );
             }
         };
-        draw3(pos, "Position", m, &d.position_m);
-        draw3(vel, "Velocity", mps, &d.velocity_mps);
+        // North-up turns positions and velocities about the vertical (x east, y magnetic north).
+        fn turn<'a>(
+            north: Option<MagneticNorth>,
+            v: &'a [Vector3<f64>],
+        ) -> std::borrow::Cow<'a, [Vector3<f64>]> {
+            match north {
+                Some(n) => std::borrow::Cow::Owned(n.rotate(v)),
+                None => std::borrow::Cow::Borrowed(v),
+            }
+        }
+        let shown = turn(north, &d.position_m);
+        draw3(pos, "Position", m, &shown);
+        draw3(vel, "Velocity", mps, &turn(north, &d.velocity_mps));
         if let Some(a) = &d.acc_world {
             draw3(acc, "Acceleration, gravity removed (world frame)", mps2, a);
         }
@@ -193,14 +260,24 @@ pub fn PositionScreen() -> impl IntoView {
                         "Path in the horizontal plane, aligned to the {} truth as its source aligns it",
                         t.source.name()
                     ),
-                    &t.track_m,
+                    t.track_m.as_slice(),
                     Some(xy(&t.truth_m)),
                 ),
                 None => (
-                    "Path in the horizontal plane".to_string(),
-                    &d.position_m,
+                    if north.is_some() {
+                        "Path in the horizontal plane, magnetic north up"
+                            .to_string()
+                    } else {
+                        "Path in the horizontal plane".to_string()
+                    },
+                    &*shown,
                     None,
                 ),
+            };
+            let axes = if north.is_some() {
+                ("east (m)", "north (m)")
+            } else {
+                ("x (m)", "y (m)")
             };
             let marks: Vec<(f64, f64)> = d
                 .stance_mid
@@ -211,7 +288,7 @@ pub fn PositionScreen() -> impl IntoView {
             let _ = draw_path(
                 &c,
                 &title,
-                ("x (m)", "y (m)"),
+                axes,
                 "m",
                 &xy(track),
                 reference.as_deref().map(|r| ("ground truth", r)),
@@ -219,6 +296,26 @@ pub fn PositionScreen() -> impl IntoView {
             );
         }
     });
+
+    // North-up is offered for a shown track whose north a later stance confirmed, not drawn over a truth.
+    let north_available = move || {
+        result.with(|r| {
+            r.as_ref()
+                .and_then(|d| d.north)
+                .is_some_and(|n| n.is_confirmed())
+        }) && truth.with(|t| !matches!(t, Some(Ok(_))))
+    };
+    let north_hint = move || {
+        let north = result.with(|r| r.as_ref().map(|d| d.north));
+        match north {
+            None => "Compute a track with the magnetometer first: north comes from the field at the start, once a later stance's field agrees with it.".to_string(),
+            Some(None) => "This track did not use the magnetometer: tick it above and Compute again.".to_string(),
+            Some(Some(n)) if n.is_confirmed() && truth.with(|t| matches!(t, Some(Ok(_)))) => {
+                format!("The path is drawn aligned to the file's ground truth. {}", capitalised(&n.sentence()))
+            }
+            Some(Some(n)) => capitalised(&n.sentence()),
+        }
+    };
 
     // Why the last Compute failed; a track already shown stays, and says it is the earlier one.
     let error_view = move || {
@@ -234,14 +331,23 @@ pub fn PositionScreen() -> impl IntoView {
             .into_any(),
         Some(d) => {
             let duration = d.t_s.last().unwrap_or(&0.0) - d.t_s.first().unwrap_or(&0.0);
-            let end = d.position_m.last().copied().unwrap_or_default();
+            let (end, end_label) = match turned_by() {
+                Some(n) => (
+                    n.rotate(&d.position_m[d.position_m.len().saturating_sub(1)..])
+                        .first()
+                        .copied(),
+                    "end position east, north, up",
+                ),
+                None => (d.position_m.last().copied(), "end position x, y, z"),
+            };
+            let end = end.unwrap_or_default();
             view! {
                 <div>
                     <table class="numbers" id="position-summary">
                         <tr><td>"duration"</td><td>{format!("{duration:.2} s")}</td></tr>
                         <tr><td>"distance travelled"</td><td>{format!("{:.3} m", d.distance_m)}</td></tr>
                         <tr><td>"end to start"</td><td>{format!("{:.3} m", d.end_to_start_m)}</td></tr>
-                        <tr><td>"end position x, y, z"</td><td>{format!("{:.3}, {:.3}, {:.3} m", end.x, end.y, end.z)}</td></tr>
+                        <tr><td>{end_label}</td><td>{format!("{:.3}, {:.3}, {:.3} m", end.x, end.y, end.z)}</td></tr>
                     </table>
                     <p class="hint" id="position-computed">{move || ps.computed.get().map(|c| {
                         let stale = c.recording_id != state.recording_id.get();
@@ -314,6 +420,22 @@ pub fn PositionScreen() -> impl IntoView {
                     "Straight strides within 10 deg of a building axis (set by the first straight stretch, every 90 deg from it) "
                     "pull heading onto it; it bends any walk that is not along corridors: leave it off there. ZUPT filter only."
                 </p>
+            </div>
+            <div class="hold-heading">
+                <input id="position-magnetometer" type="checkbox" aria-describedby="position-magnetometer-help"
+                    prop:checked=mag_on
+                    disabled=move || algo.get() != Algo::Zupt || !has_mag()
+                    on:change=move |ev| use_mag.set(Some(event_target_checked(&ev))) />
+                <label for="position-magnetometer">" Heading from the magnetometer where its field is clean"</label>
+                <p class="hint" id="position-magnetometer-help">{move || if has_mag() { MAG_HINT } else { "The recording has no magnetometer." }}</p>
+            </div>
+            <div class="hold-heading">
+                <input id="position-north-up" type="checkbox" aria-describedby="position-north-up-help"
+                    prop:checked=move || north_up.get() && north_available()
+                    disabled=move || !north_available()
+                    on:change=move |ev| north_up.set(event_target_checked(&ev)) />
+                <label for="position-north-up">" Draw the track north-up (x east, y magnetic north)"</label>
+                <p class="hint" id="position-north-up-help">{north_hint}</p>
             </div>
             <p class="hint calibration-use" id="position-calibration">{move || {
                 let u = state.recording_use();

@@ -4,6 +4,7 @@
 
 use imu_core::calibration::CalibrationSet;
 use imu_core::navigation::drift_elimination::HdeOptions;
+use imu_core::navigation::magnetic_north::MagneticNorth;
 use imu_core::navigation::position::{TrackMethod, TrackOptions};
 use imu_core::Recording;
 use nalgebra::Vector3;
@@ -73,6 +74,8 @@ pub struct PositionResult {
     /// The sample in the middle of each detected stance (still runs joined across less than a swing,
     /// `Track::footfalls`: one per footfall); empty for the plain integration.
     pub stance_mid: Vec<usize>,
+    /// Magnetic north from the start's field, when the filter used the magnetometer.
+    pub north: Option<MagneticNorth>,
 }
 
 /// Length of a path, m.
@@ -98,37 +101,63 @@ pub fn parse_threshold(text: &str) -> Result<Option<f64>, String> {
     }
 }
 
-/// The worker job tracking `rec` with `method`; the calibration (if any) is applied by the worker first.
-/// `hand_held`: the board is pushed by hand on a table (else it is foot-mounted). `threshold`: the stance
-/// detector's gamma (an override; `None` chooses it from the recording). `board`: where the recording
-/// came from (`AppState::recording_board`), whose declared gyro sample convention the filter reads
-/// (`provenance::gyro_stamp`: x-io and the firmware board point samples, PyShoe and the simulated board
-/// interval means; a source that does not say, the filter's fallback). `hold_heading`: heuristic drift
-/// elimination (Borenstein 2009, `imu_core::navigation::drift_elimination`, its default bands: a straight
-/// stride within 10 deg of a building axis pulls heading onto it), off unless the user ticks it.
+/// What the Position screen's controls chose for a track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackChoices<'a> {
+    pub method: TrackMethod,
+    /// The board is pushed by hand on a table (else it is foot-mounted).
+    pub hand_held: bool,
+    /// The stance detector's gamma, an override (`None` chooses it from the recording).
+    pub threshold: Option<f64>,
+    /// Where the recording came from (`AppState::recording_board`), whose declared gyro sample
+    /// convention the filter reads (`provenance::gyro_stamp`: x-io and the firmware board point samples,
+    /// PyShoe and the simulated board interval means; a source that does not say, the filter's fallback).
+    pub board: &'a str,
+    /// Heuristic drift elimination (Borenstein 2009, `imu_core::navigation::drift_elimination`, its
+    /// default bands: a straight stride within 10 deg of a building axis pulls heading onto it), off unless
+    /// the user ticks it.
+    pub hold_heading: bool,
+    /// Heading from the magnetometer where its field is clean (`TrackOptions::magnetometer`): `None` as
+    /// the core decides (on when the calibration applied has a magnetometer), else the user's tick.
+    pub magnetometer: Option<bool>,
+}
+
+impl<'a> TrackChoices<'a> {
+    /// The filter on a foot-mounted recording from `board`, the threshold from the recording, no heading
+    /// hold, the magnetometer as the core decides.
+    pub fn zupt(board: &'a str) -> Self {
+        TrackChoices {
+            method: TrackMethod::Zupt,
+            hand_held: false,
+            threshold: None,
+            board,
+            hold_heading: false,
+            magnetometer: None,
+        }
+    }
+}
+
+/// The worker job tracking `rec` as `choices` say; the calibration (if any) is applied by the worker first.
 pub fn track_job(
     rec: &Recording,
     calibration: Option<CalibrationSet>,
-    method: TrackMethod,
-    hand_held: bool,
-    threshold: Option<f64>,
-    board: &str,
-    hold_heading: bool,
+    choices: &TrackChoices,
 ) -> Result<Job, String> {
     if rec.is_empty() {
         return Err(EMPTY.into());
     }
-    let mut options = if hand_held {
+    let mut options = if choices.hand_held {
         TrackOptions::hand_held()
     } else {
         TrackOptions::default()
     };
-    options.method = method;
-    if threshold.is_some() {
-        options.threshold = threshold;
+    options.method = choices.method;
+    if choices.threshold.is_some() {
+        options.threshold = choices.threshold;
     }
-    options.drift_elimination = hold_heading.then(HdeOptions::default);
-    let options = options.declared_by(crate::provenance::gyro_stamp(board));
+    options.drift_elimination = choices.hold_heading.then(HdeOptions::default);
+    options.magnetometer = choices.magnetometer;
+    let options = options.declared_by(crate::provenance::gyro_stamp(choices.board));
     Ok(Job::Track {
         recording: RecordingData::from(rec),
         calibration,
@@ -164,6 +193,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
             summary,
             threshold,
             footfalls,
+            north,
             ..
         } => {
             if position_m.len() != t_s.len() || velocity_mps.len() != t_s.len() {
@@ -183,6 +213,7 @@ pub fn track_result(result: JobResult) -> Result<PositionResult, String> {
                 distance_m,
                 end_to_start_m,
                 threshold_reason: threshold.map(|c| c.reason),
+                north,
                 stance_mid: footfalls
                     .into_iter()
                     .map(|(start, end)| (start + end) / 2)
@@ -228,6 +259,7 @@ pub fn plain_result(
         end_to_start_m,
         threshold_reason: None,
         stance_mid: Vec::new(),
+        north: None,
     })
 }
 
@@ -236,6 +268,15 @@ mod tests {
     use super::*;
     use crate::worker::run_job;
     use imu_core::simulation::{simulate, Scenario, SimConfig};
+
+    /// A fixture imported as the page imports a file: the recording and the board it says it came from.
+    fn fixture(rel: &str) -> (Recording, String) {
+        let path = format!("{}/tests/fixtures/{rel}", env!("CARGO_MANIFEST_DIR"));
+        let bytes = std::fs::read(&path).unwrap();
+        let imported = imu_core::io::import::import_any(&path, &bytes).unwrap();
+        let board = crate::provenance::file_source(imported.format, &bytes);
+        (imported.recording, board)
+    }
 
     /// The board the simulated pushes come from.
     const SIM: &str = "simulated board (ideal sensors)";
@@ -260,11 +301,11 @@ mod tests {
             let job = track_job(
                 &rec,
                 None,
-                algo.track_method().unwrap(),
-                true,
-                None,
-                SIM,
-                false,
+                &TrackChoices {
+                    method: algo.track_method().unwrap(),
+                    hand_held: true,
+                    ..TrackChoices::zupt(SIM)
+                },
             )
             .unwrap();
             let Job::Track { options, .. } = &job else {
@@ -317,11 +358,11 @@ mod tests {
             let job = track_job(
                 &rec,
                 None,
-                TrackMethod::Zupt,
-                hand_held,
-                threshold,
-                SIM,
-                false,
+                &TrackChoices {
+                    hand_held,
+                    threshold,
+                    ..TrackChoices::zupt(SIM)
+                },
             )
             .unwrap();
             track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
@@ -371,11 +412,10 @@ mod tests {
         let e = track_job(
             &Recording::default(),
             None,
-            TrackMethod::Zupt,
-            true,
-            None,
-            SIM,
-            false,
+            &TrackChoices {
+                hand_held: true,
+                ..TrackChoices::zupt(SIM)
+            },
         )
         .unwrap_err();
         assert!(e.contains("recording is empty"), "{e}");
@@ -392,6 +432,7 @@ mod tests {
             end_to_start_m: 0.0,
             summary: String::new(),
             threshold: None,
+            north: None,
         })
         .unwrap_err();
         assert!(e.contains("1 positions"), "{e}");
@@ -420,14 +461,6 @@ mod tests {
     #[test]
     fn the_track_job_reads_the_gyro_as_the_recordings_source_declares() {
         use imu_core::io::gyro_stamp::GyroStamp;
-        use imu_core::io::import::import_any;
-        let fixture = |rel: &str| {
-            let path = format!("{}/tests/fixtures/{rel}", env!("CARGO_MANIFEST_DIR"));
-            let bytes = std::fs::read(&path).unwrap();
-            let imported = import_any(&path, &bytes).unwrap();
-            let board = crate::provenance::file_source(imported.format, &bytes);
-            (imported.recording, board)
-        };
         let stamp = |job: &Job| match job {
             Job::Track { options, .. } => options.gyro_stamp,
             other => panic!("{other:?}"),
@@ -439,28 +472,19 @@ mod tests {
         };
         let (walk, board) = fixture("xio-gait/short_walk.csv");
         assert_eq!(board, "x-io NGIMU file");
-        let job = track_job(&walk, None, TrackMethod::Zupt, false, None, &board, false).unwrap();
+        let job = track_job(&walk, None, &TrackChoices::zupt(&board)).unwrap();
         assert_eq!(stamp(&job), Some(GyroStamp::Instant));
         let declared = gap(job);
-        let job = track_job(
-            &walk,
-            None,
-            TrackMethod::Zupt,
-            false,
-            None,
-            "my phone",
-            false,
-        )
-        .unwrap();
+        let job = track_job(&walk, None, &TrackChoices::zupt("my phone")).unwrap();
         assert_eq!(stamp(&job), None);
         let untold = gap(job);
         assert!((declared - 0.0287).abs() < 0.001, "declared: {declared} m");
         assert!((untold - 0.0479).abs() < 0.001, "untold: {untold} m");
 
         let (trial, board) = fixture("pyshoe-vicon/2017-11-22-11-48-35.csv");
-        let job = track_job(&trial, None, TrackMethod::Zupt, false, None, &board, false).unwrap();
+        let job = track_job(&trial, None, &TrackChoices::zupt(&board)).unwrap();
         assert_eq!(stamp(&job), Some(GyroStamp::IntervalMean));
-        let untold = track_job(&trial, None, TrackMethod::Zupt, false, None, "", false).unwrap();
+        let untold = track_job(&trial, None, &TrackChoices::zupt("")).unwrap();
         let (a, b) = (
             track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap(),
             track_result(run_job(untold, &mut |_: f64, _: &str| true).unwrap()).unwrap(),
@@ -468,10 +492,26 @@ mod tests {
         assert_eq!(a.position_m, b.position_m, "PyShoe's track moved");
 
         let rec = push();
-        let sim = track_job(&rec, None, TrackMethod::Zupt, true, None, SIM, false).unwrap();
+        let sim = track_job(
+            &rec,
+            None,
+            &TrackChoices {
+                hand_held: true,
+                ..TrackChoices::zupt(SIM)
+            },
+        )
+        .unwrap();
         assert_eq!(stamp(&sim), Some(GyroStamp::IntervalMean));
         let fw = crate::provenance::serial_board(&imu_wire::config::Config::default());
-        let fw = track_job(&rec, None, TrackMethod::Zupt, true, None, &fw, false).unwrap();
+        let fw = track_job(
+            &rec,
+            None,
+            &TrackChoices {
+                hand_held: true,
+                ..TrackChoices::zupt(&fw)
+            },
+        )
+        .unwrap();
         assert_eq!(stamp(&fw), Some(GyroStamp::Instant));
     }
     /// RMS distance of the horizontal path from its best straight line (the principal axis through its
@@ -496,17 +536,17 @@ mod tests {
     /// axes; unticked, the job carries no drift elimination and the summary says nothing of it.
     #[test]
     fn the_heading_hold_tick_turns_drift_elimination_on_in_the_track() {
-        use imu_core::io::import::import_any;
-        let path = format!(
-            "{}/tests/fixtures/xio-gait/straightLine_CalInertialAndMag.csv",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let bytes = std::fs::read(&path).unwrap();
-        let imported = import_any(&path, &bytes).unwrap();
-        let board = crate::provenance::file_source(imported.format, &bytes);
-        let rec = imported.recording;
+        let (rec, board) = fixture("xio-gait/straightLine_CalInertialAndMag.csv");
         let run = |hold: bool| {
-            let job = track_job(&rec, None, TrackMethod::Zupt, false, None, &board, hold).unwrap();
+            let job = track_job(
+                &rec,
+                None,
+                &TrackChoices {
+                    hold_heading: hold,
+                    ..TrackChoices::zupt(&board)
+                },
+            )
+            .unwrap();
             let Job::Track { options, .. } = &job else {
                 panic!("{job:?}")
             };
@@ -550,5 +590,58 @@ mod tests {
             "The worker stopped. The track below is the one computed before."
         );
         assert_eq!(failed_sentence("no samples", false), "no samples.");
+    }
+
+    /// The magnetometer tick reaches the worker's track, and north comes back with it: on x-io's corridor
+    /// walk (its CalInertialAndMag magnetometer calibrated by x-io) ticked on, the filter takes heading
+    /// updates, a later stance confirms the start's field and the result carries that north (the
+    /// summary says its bearing); left to the default without a calibration, the magnetometer is not used
+    /// and the result has no north.
+    #[test]
+    fn the_magnetometer_tick_reaches_the_track_and_north_comes_back() {
+        let (rec, board) = fixture("xio-gait/stairsAndCorridor_CalInertialAndMag.csv");
+        let run = |magnetometer: Option<bool>| {
+            let job = track_job(
+                &rec,
+                None,
+                &TrackChoices {
+                    magnetometer,
+                    ..TrackChoices::zupt(&board)
+                },
+            )
+            .unwrap();
+            let Job::Track { options, .. } = &job else {
+                panic!("{job:?}")
+            };
+            assert_eq!(options.magnetometer, magnetometer);
+            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
+        };
+        let on = run(Some(true));
+        let north = on.north.expect("the magnetometer was used");
+        assert!(north.is_confirmed(), "{}", north.sentence());
+        assert!(
+            (north.x_bearing_deg() - 305.0).abs() < 1.0,
+            "{}",
+            north.sentence()
+        );
+        assert!(
+            on.summary
+                .contains("magnetic north: the track's x axis points at a bearing of"),
+            "{}",
+            on.summary
+        );
+        assert!(
+            on.summary.contains("2 magnetometer heading updates"),
+            "{}",
+            on.summary
+        );
+        let default = run(None);
+        assert_eq!(default.north, None);
+        assert!(
+            default.summary.contains("0 magnetometer heading updates"),
+            "{}",
+            default.summary
+        );
+        assert_eq!(default.position_m.len(), on.position_m.len());
     }
 }

@@ -1,6 +1,6 @@
 //! The Position screen's state, held by the app (provided as a context by `app::App`) rather than by the
 //! screen, as the Calibrate screen's is (`calibrate_state`): leaving Position and coming back keeps the
-//! method, mounting, threshold, heading hold, calibration choice, result and a running track, and the method
+//! method, mounting, threshold, heading hold, magnetometer and north-up ticks, calibration choice, result and a running track, and the method
 //! shown is the method that runs (issue 18 items 1 and 4).
 
 use std::sync::Arc;
@@ -34,6 +34,12 @@ pub struct PositionState {
     /// "Hold heading to the building's corridors": heuristic drift elimination (Borenstein 2009,
     /// `imu_core::navigation::drift_elimination`) in the track; off by default.
     pub hold_heading: RwSignal<bool>,
+    /// "Heading from the magnetometer": `None` follows the default (on when the calibration applied has a
+    /// magnetometer, as `TrackOptions::magnetometer`), `Some` is the user's tick.
+    pub use_mag: RwSignal<Option<bool>>,
+    /// "Draw the path north-up": turns the plots by the track's magnetic north (`MagneticNorth`) when
+    /// a later stance confirmed it.
+    pub north_up: RwSignal<bool>,
     /// The track shown: the last one computed. A failed Compute leaves it (and its truth and `computed`)
     /// in place and says why in `error`: nothing the user had is lost.
     pub result: RwSignal<Option<Arc<PositionResult>>>,
@@ -54,6 +60,8 @@ impl PositionState {
             mode_reason: RwSignal::new(None),
             threshold_text: RwSignal::new(String::new()),
             hold_heading: RwSignal::new(false),
+            use_mag: RwSignal::new(None),
+            north_up: RwSignal::new(false),
             result: RwSignal::new(None),
             error: RwSignal::new(None),
             truth: RwSignal::new(None),

@@ -186,6 +186,7 @@ pub fn run_job(job: Job, progress: &mut dyn Progress) -> Result<JobResult, Strin
                     None => t.summary.to_string(),
                 },
                 threshold: t.summary.threshold.clone(),
+                north: t.summary.north,
                 footfalls: t.footfalls.iter().map(|r| (r.start, r.end)).collect(),
                 stance: t.stance,
                 t_s: t.t_s,

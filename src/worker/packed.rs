@@ -296,6 +296,7 @@ mod tests {
             end_to_start_m: 1.25,
             summary: "zupt: 1.5 m".into(),
             threshold: None,
+            north: None,
         }
     }
 

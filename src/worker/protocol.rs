@@ -140,6 +140,9 @@ pub enum JobResult {
         /// The stance detector's threshold and why (chosen from the recording, or the user's override).
         #[serde(default)]
         threshold: Option<imu_core::navigation::adaptive_threshold::ThresholdChoice>,
+        /// Magnetic north from the start's field, when the magnetometer was used (`TrackSummary::north`).
+        #[serde(default)]
+        north: Option<imu_core::navigation::magnetic_north::MagneticNorth>,
     },
     /// Figures 6.1-6.12 and the notes on runs that failed or differ from the thesis.
     ThesisFigures {
