@@ -49,6 +49,28 @@ export async function runPositionChecks(h) {
     };
   };
 
+  // Imports a fixture file on Live and opens Position with the ZUPT filter, foot-mounted.
+  const importWalk = async (file, name) => {
+    await page.click('#tab-live');
+    await page.selectOption('#source-kind', 'file');
+    await page.setInputFiles('#recording-import', file);
+    await waitFor(async () => (await page.locator('#source-name').innerText()).includes(`file: ${name}`),
+      20000, `${name} imported`);
+    await page.click('#tab-position');
+    await page.selectOption('#position-method', 'zupt');
+    await page.selectOption('#position-mode', 'foot');
+  };
+  // Tracks and returns the summary line once it differs from what was shown before.
+  const trackLine = async () => {
+    const before = await page.locator('#position-summary-line').innerText().catch(() => '');
+    await page.click('#position-compute');
+    return waitFor(async () => {
+      if (await page.locator('#position-progress').count()) return '';
+      const l = await page.locator('#position-summary-line').innerText().catch(() => '');
+      return l && l !== before ? l : '';
+    }, 60000, 'the walk tracked');
+  };
+
   await check('Position 11: before Compute no empty plot frame is shown, one sentence says where the plots come; the heading-hold tick is off, labelled, keyboard-operable and fits 390 px', async () => {
     await page.click('#tab-position');
     await page.waitForSelector('#position-compute', { timeout: 10000 });
@@ -167,30 +189,13 @@ export async function runPositionChecks(h) {
   });
 
   await check("Position 11: ticked, the heading hold takes building-axis heading updates on x-io's corridor walk (and the plots come with the track); unticked, the summary says nothing of it; the tick stays across tabs", async () => {
-    await page.click('#tab-live');
-    await page.selectOption('#source-kind', 'file');
-    await page.setInputFiles('#recording-import', LINE);
-    await waitFor(async () => /file: straightLine_CalInertialAndMag\.csv/.test(await page.locator('#source-name').innerText()),
-      20000, 'the corridor walk imported');
-    await page.click('#tab-position');
-    await page.selectOption('#position-method', 'zupt');
-    await page.selectOption('#position-mode', 'foot');
-    // Tracks and returns the summary line once it differs from what was shown before.
-    const track = async () => {
-      const before = await page.locator('#position-summary-line').innerText().catch(() => '');
-      await page.click('#position-compute');
-      return waitFor(async () => {
-        if (await page.locator('#position-progress').count()) return '';
-        const l = await page.locator('#position-summary-line').innerText().catch(() => '');
-        return l && l !== before ? l : '';
-      }, 60000, 'the corridor walk tracked');
-    };
+    await importWalk(LINE, 'straightLine_CalInertialAndMag.csv');
     await page.check('#position-hold-heading');
     // Away and back: the tick is kept, as the method, mounting and threshold are.
     await page.click('#tab-library');
     await page.click('#tab-position');
     assert(await page.locator('#position-hold-heading').isChecked(), 'the tick went on a tab change');
-    const held = await track();
+    const held = await trackLine();
     const updates = num(held.match(/(\d+) building-axis heading updates \(heuristic drift elimination;/)?.[1]);
     assert(updates > 0, `held: ${held.slice(-300)}`);
     assert(/heading: held to the first straight stretch's axes/.test(held), held.slice(-200));
@@ -198,7 +203,7 @@ export async function runPositionChecks(h) {
     const plots = await page.locator('.screen.position canvas').evaluateAll((c) => c.map((x) => x.id));
     assert(['position-xyz', 'position-path', 'position-velocity'].every((id) => plots.includes(id)), `plots after the track: ${plots}`);
     await page.uncheck('#position-hold-heading');
-    const free = await track();
+    const free = await trackLine();
     assert(!/building-axis|heuristic drift elimination/.test(free), `unticked: ${free.slice(-300)}`);
     // The thesis pipeline has no heading filter to hold: the tick is not offered there.
     await page.selectOption('#position-method', 'thesis');
@@ -209,14 +214,7 @@ export async function runPositionChecks(h) {
   });
 
   await check("Position 12: the magnetometer tick (off without a calibration, keyboard-operable) reaches the track of x-io's corridor walk, whose summary gives magnetic north; north-up then turns the plots (east / north axes, the end point turned by 90 deg minus the bearing, its distance kept) and is refused with a reason where north is unknown; fits 390 px", async () => {
-    await page.click('#tab-live');
-    await page.selectOption('#source-kind', 'file');
-    await page.setInputFiles('#recording-import', CORRIDOR);
-    await waitFor(async () => /file: stairsAndCorridor_CalInertialAndMag\.csv/.test(await page.locator('#source-name').innerText()),
-      20000, 'the corridor walk imported');
-    await page.click('#tab-position');
-    await page.selectOption('#position-method', 'zupt');
-    await page.selectOption('#position-mode', 'foot');
+    await importWalk(CORRIDOR, 'stairsAndCorridor_CalInertialAndMag.csv');
     const mag = page.locator('#position-magnetometer');
     const up = page.locator('#position-north-up');
     assert(!(await mag.isDisabled()), 'the magnetometer tick is not offered for a recording with a magnetometer');
@@ -225,16 +223,7 @@ export async function runPositionChecks(h) {
     assert((await byLabel.count()) === 1 && (await byLabel.getAttribute('id')) === 'position-magnetometer', 'the label does not name the tick');
     const help = await page.locator(`#${await mag.getAttribute('aria-describedby')}`).innerText();
     assert(/norm within 3 %/.test(help) && /calibrated/.test(help), help);
-    const track = async () => {
-      const before = await page.locator('#position-summary-line').innerText().catch(() => '');
-      await page.click('#position-compute');
-      return waitFor(async () => {
-        if (await page.locator('#position-progress').count()) return '';
-        const l = await page.locator('#position-summary-line').innerText().catch(() => '');
-        return l && l !== before ? l : '';
-      }, 60000, 'the corridor walk tracked');
-    };
-    const plain = await track();
+    const plain = await trackLine();
     assert(/0 magnetometer heading updates/.test(plain) && !/magnetic north/.test(plain), plain.slice(-300));
     assert(await up.isDisabled(), 'north-up offered for a track without the magnetometer');
     const whyNot = await page.locator('#position-north-up-help').innerText();
@@ -248,7 +237,7 @@ export async function runPositionChecks(h) {
     await mag.focus();
     await page.keyboard.press('Space');
     assert(await mag.isChecked(), 'Space did not tick the magnetometer');
-    const withMag = await track();
+    const withMag = await trackLine();
     const taken = num(withMag.match(/(\d+) magnetometer heading updates/)?.[1]);
     const bearing = num(withMag.match(/points at a bearing of (\d+) deg/)?.[1]);
     assert(taken > 0 && Number.isFinite(bearing), withMag.slice(-400));
@@ -275,13 +264,9 @@ export async function runPositionChecks(h) {
     assert(phone.ok, `at 390 px: ${JSON.stringify(phone.fit)}`);
 
     // The straight line's start field is disturbed (no later stance agrees): north-up is refused, saying why.
-    await page.click('#tab-live');
-    await page.setInputFiles('#recording-import', LINE);
-    await waitFor(async () => /file: straightLine_CalInertialAndMag\.csv/.test(await page.locator('#source-name').innerText()),
-      20000, 'the straight line imported');
-    await page.click('#tab-position');
+    await importWalk(LINE, 'straightLine_CalInertialAndMag.csv');
     assert(await mag.isChecked(), 'the magnetometer tick did not stay');
-    const line = await track();
+    const line = await trackLine();
     assert(/magnetic north unknown/.test(line), line.slice(-300));
     assert(await up.isDisabled(), 'north-up offered where north is unknown');
     const refused = await page.locator('#position-north-up-help').innerText();
