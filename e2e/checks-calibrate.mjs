@@ -209,5 +209,40 @@ export async function runCalibrateChecks(h) {
     await page.click('#step-mag');
     return `${count.slice(0, 60)}...; ${frame.slice(0, 160)}`;
   });
+  await check('The whole chain (issue 19 item 2): the whole-board set saved and selected, a stop-and-go line recorded on the simulated board is tracked with the magnetometer (on by default with that set), a later stance confirms north, and drawn north-up the line runs east, as the simulation moves it, though the body frame\'s heading is a gauge', async () => {
+    await page.click('#step-save');
+    await page.fill('#save-name', 'whole board chain');
+    await page.click('#save-calibration');
+    await page.waitForSelector('#calibrate-notice:has-text("saved as")', { timeout: 10000 });
+    await page.click('#tab-library');
+    const row = page.locator('.library-row[data-name="whole board chain"]').first();
+    await row.locator('input[type=radio]').check();
+    await page.click('#tab-live');
+    await page.selectOption('#sim-motion', 'stop-and-go');
+    await page.waitForTimeout(800);
+    await page.click('#record');
+    // The still-pose recording was not exported: Record asks before replacing it.
+    await page.click('#record-confirm-replace', { timeout: 3000 });
+    await page.waitForTimeout(20000);
+    await page.click('#record');
+    await page.click('#tab-position');
+    assert(await page.locator('#position-magnetometer').isChecked(), 'the magnetometer is off with a set that calibrates it');
+    await page.click('#position-compute');
+    await page.waitForSelector('#position-summary', { timeout: 60000 });
+    await page.waitForSelector('#position-progress', { state: 'detached', timeout: 60000 });
+    const line = await page.locator('#position-summary-line').innerText();
+    const bearing = num(line.match(/points at a bearing of (\d+) deg/)?.[1]);
+    const later = num(line.match(/(\d+) later stances? agreed/)?.[1]);
+    assert(Number.isFinite(bearing) && later > 0, line.slice(-400));
+    await page.check('#position-north-up');
+    await page.waitForTimeout(600);
+    const label = await page.locator('#position-path').getAttribute('aria-label');
+    const range = (axis) => (label.match(new RegExp(`${axis} \\(m\\) from (\\S+) to ([^,;]+)`)) || []).slice(1).map(Number);
+    const [e0, e1] = range('east');
+    const [n0, n1] = range('north');
+    assert(e1 - e0 > 0.95 && e1 - e0 < 1.05 && e1 > 0.9, `east span ${e0}..${e1}: ${label.slice(0, 300)}`);
+    assert(Math.max(Math.abs(n0), Math.abs(n1)) < 0.05, `north span ${n0}..${n1}: ${label.slice(0, 300)}`);
+    return `x axis at bearing ${bearing} deg (${later} later stances agreed); north-up: east ${e0}..${e1} m, north ${n0}..${n1} m`;
+  });
   await page.close();
 }
