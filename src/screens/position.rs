@@ -427,7 +427,13 @@ pub fn PositionScreen() -> impl IntoView {
                     disabled=move || algo.get() != Algo::Zupt || !has_mag()
                     on:change=move |ev| use_mag.set(Some(event_target_checked(&ev))) />
                 <label for="position-magnetometer">" Heading from the magnetometer where its field is clean"</label>
-                <p class="hint" id="position-magnetometer-help">{move || if has_mag() { MAG_HINT } else { "The recording has no magnetometer." }}</p>
+                <p class="hint" id="position-magnetometer-help">{move || if has_mag() {
+                    MAG_HINT
+                } else if state.recording.with_value(|r| r.is_empty()) {
+                    "No recording yet: the tick is offered for one with a magnetometer."
+                } else {
+                    "This recording has no magnetometer."
+                }}</p>
             </div>
             <div class="hold-heading">
                 <input id="position-north-up" type="checkbox" aria-describedby="position-north-up-help"
