@@ -9,12 +9,27 @@ use proptest::prelude::*;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+/// 256 cases from a fixed seed, the same on every run. A CRC-16 passes random bytes once in 65536, so a
+/// random stream of damaged frames now and then holds a frame the decoder rightly accepts: with random seeds
+/// `corruption_loses_only_touched_frames` failed about once in 20000 cases (a CI run failed so), even after
+/// it redraws each garbage-and-frame unit that decodes wrongly alone (a damaged length can still reach a
+/// lucky window in the next unit). `tests/fuzz.rs` counts those false accepts over 64 MiB instead.
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: 256,
         failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x1A0_1AB),
         ..ProptestConfig::default()
     }
+}
+
+/// The frames a fresh decoder finds in `bytes`, fed at once.
+fn decode_alone(bytes: &[u8]) -> Vec<Key> {
+    let mut dec = Decoder::new();
+    let mut got = Vec::new();
+    dec.feed(bytes, |e| got.push(key(&e)));
+    dec.finish(|e| got.push(key(&e)));
+    got
 }
 
 proptest! {
@@ -62,20 +77,34 @@ proptest! {
         let mut untouched = Vec::new();
         let mut touched = 0u64;
         for _ in 0..n {
-            if rng.random_bool(0.1) {
-                let len = rng.random_range(1..40);
-                bytes.extend(garbage(&mut rng, len));
-            }
-            let (mut f, k) = random_frame(&mut rng, &mut enc);
-            if rng.random_bool(p_touch) {
-                let at = rng.random_range(0..f.len());
-                f[at] ^= rng.random_range(1..=255u8);
+            let (frame, k) = random_frame(&mut rng, &mut enc);
+            let touch = rng.random_bool(p_touch);
+            // Garbage and the frame (touched or not), redrawn until they decode alone as intended: a
+            // planted header's random CRC matches once in 65536, and what it then frames is a valid
+            // frame the decoder must accept (CI drew one: a Status frame inside the garbage).
+            let unit = loop {
+                let mut u = Vec::new();
+                if rng.random_bool(0.1) {
+                    let len = rng.random_range(1..40);
+                    u.extend(garbage(&mut rng, len));
+                }
+                let mut f = frame.clone();
+                if touch {
+                    let at = rng.random_range(0..f.len());
+                    f[at] ^= rng.random_range(1..=255u8);
+                }
+                u.extend_from_slice(&f);
+                if decode_alone(&u) == if touch { vec![] } else { vec![k] } {
+                    break u;
+                }
+            };
+            if touch {
                 touched += 1;
             } else {
                 untouched.push(k);
             }
             all.push(k);
-            bytes.extend_from_slice(&f);
+            bytes.extend_from_slice(&unit);
         }
         let mut dec = Decoder::new();
         let got: Vec<Key> = feed_chunked(&mut dec, &bytes, &mut rng, max_chunk).iter().map(key).collect();
