@@ -79,13 +79,17 @@ pub fn PositionScreen() -> impl IntoView {
                     .is_some_and(|c| c.magnetometer.is_some())
             })
     };
-    // The north the plots are turned by: the shown track's, once confirmed, when the tick is on and the
-    // path is not drawn aligned to a file's ground truth.
-    let turned_by = move || {
-        let n = result.with(|r| r.as_ref().and_then(|d| d.north))?;
-        let no_truth = truth.with(|t| !matches!(t, Some(Ok(_))));
-        (north_up.get() && n.is_confirmed() && no_truth).then_some(n)
+    // Whether the path is drawn aligned to a file's ground truth (then it is not turned north-up).
+    let truth_aligned = move || truth.with(|t| matches!(t, Some(Ok(_))));
+    // The north north-up is offered with: the shown track's, once a later stance confirmed it, unless the
+    // path is drawn aligned to a truth.
+    let offered_north = move || {
+        result
+            .with(|r| r.as_ref().and_then(|d| d.north))
+            .filter(|n| n.is_confirmed() && !truth_aligned())
     };
+    // The north the plots are turned by: the offered one, when the tick is on.
+    let turned_by = move || offered_north().filter(|_| north_up.get());
     // Whether a track is shown (the plots exist only then).
     let has_track = Memo::new(move |_| result.with(Option::is_some));
     // A failed Compute: says why and keeps the track already shown.
@@ -159,7 +163,7 @@ pub fn PositionScreen() -> impl IntoView {
         // The gyro samples are read as the recording's source declares them (`provenance::gyro_stamp`).
         let board = state.recording_board.get_untracked();
         let hold = ps.hold_heading.get_untracked();
-        // The tick as shown (None only where it follows the default and no magnetometer exists).
+        // The tick as shown (its default is the core's own, so the job says it either way).
         let magnetometer = Some(untrack(mag_on));
         let track = measured("imu-lab:job-build", || {
             state.recording.with_value(|rec| {
@@ -297,20 +301,13 @@ pub fn PositionScreen() -> impl IntoView {
         }
     });
 
-    // North-up is offered for a shown track whose north a later stance confirmed, not drawn over a truth.
-    let north_available = move || {
-        result.with(|r| {
-            r.as_ref()
-                .and_then(|d| d.north)
-                .is_some_and(|n| n.is_confirmed())
-        }) && truth.with(|t| !matches!(t, Some(Ok(_))))
-    };
+    let north_available = move || offered_north().is_some();
     let north_hint = move || {
         let north = result.with(|r| r.as_ref().map(|d| d.north));
         match north {
             None => "Compute a track with the magnetometer first: north comes from the field at the start, once a later stance's field agrees with it.".to_string(),
             Some(None) => "This track did not use the magnetometer: tick it above and Compute again.".to_string(),
-            Some(Some(n)) if n.is_confirmed() && truth.with(|t| matches!(t, Some(Ok(_)))) => {
+            Some(Some(n)) if n.is_confirmed() && truth_aligned() => {
                 format!("The path is drawn aligned to the file's ground truth. {}", capitalised(&n.sentence()))
             }
             Some(Some(n)) => capitalised(&n.sentence()),
@@ -331,16 +328,11 @@ pub fn PositionScreen() -> impl IntoView {
             .into_any(),
         Some(d) => {
             let duration = d.t_s.last().unwrap_or(&0.0) - d.t_s.first().unwrap_or(&0.0);
+            let end = d.position_m.last().copied().unwrap_or_default();
             let (end, end_label) = match turned_by() {
-                Some(n) => (
-                    n.rotate(&d.position_m[d.position_m.len().saturating_sub(1)..])
-                        .first()
-                        .copied(),
-                    "end position east, north, up",
-                ),
-                None => (d.position_m.last().copied(), "end position x, y, z"),
+                Some(n) => (n.north_up() * end, "end position east, north, up"),
+                None => (end, "end position x, y, z"),
             };
-            let end = end.unwrap_or_default();
             view! {
                 <div>
                     <table class="numbers" id="position-summary">

@@ -278,6 +278,18 @@ mod tests {
         (imported.recording, board)
     }
 
+    /// The track job `choices` build for `rec` (its options, to check what the controls reached) run
+    /// through the worker code, as the screen shows its answer.
+    fn job_and_track(rec: &Recording, choices: &TrackChoices) -> (TrackOptions, PositionResult) {
+        let job = track_job(rec, None, choices).unwrap();
+        let Job::Track { options, .. } = &job else {
+            panic!("{job:?}")
+        };
+        let options = *options;
+        let result = track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap();
+        (options, result)
+    }
+
     /// The board the simulated pushes come from.
     const SIM: &str = "simulated board (ideal sensors)";
 
@@ -538,20 +550,15 @@ mod tests {
     fn the_heading_hold_tick_turns_drift_elimination_on_in_the_track() {
         let (rec, board) = fixture("xio-gait/straightLine_CalInertialAndMag.csv");
         let run = |hold: bool| {
-            let job = track_job(
+            let (options, result) = job_and_track(
                 &rec,
-                None,
                 &TrackChoices {
                     hold_heading: hold,
                     ..TrackChoices::zupt(&board)
                 },
-            )
-            .unwrap();
-            let Job::Track { options, .. } = &job else {
-                panic!("{job:?}")
-            };
+            );
             assert_eq!(options.drift_elimination, hold.then(HdeOptions::default));
-            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
+            result
         };
         let held = run(true);
         let updates: usize = held
@@ -601,20 +608,15 @@ mod tests {
     fn the_magnetometer_tick_reaches_the_track_and_north_comes_back() {
         let (rec, board) = fixture("xio-gait/stairsAndCorridor_CalInertialAndMag.csv");
         let run = |magnetometer: Option<bool>| {
-            let job = track_job(
+            let (options, result) = job_and_track(
                 &rec,
-                None,
                 &TrackChoices {
                     magnetometer,
                     ..TrackChoices::zupt(&board)
                 },
-            )
-            .unwrap();
-            let Job::Track { options, .. } = &job else {
-                panic!("{job:?}")
-            };
+            );
             assert_eq!(options.magnetometer, magnetometer);
-            track_result(run_job(job, &mut |_: f64, _: &str| true).unwrap()).unwrap()
+            result
         };
         let on = run(Some(true));
         let north = on.north.expect("the magnetometer was used");
