@@ -22,7 +22,7 @@ mod trials;
 use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
 use imu_core::navigation::position::{track, TrackOptions};
-use imu_core::navigation::pyshoe_score::{score, PyShoeScore};
+use imu_core::navigation::pyshoe_score::{score, PyShoeScore, ALIGN_DIST_M, FALLBACK_INDEX};
 use imu_core::navigation::stance_detector::{
     detect_stance_adaptive, drop_short_runs, stance_onsets, stance_periods, StanceOptions,
     MIN_SWING_S,
@@ -126,6 +126,8 @@ struct Result1 {
     heading_at_align_deg: f64,
     drift_deg_per_min: f64,
     drift_deg_per_100m: f64,
+    /// Horizontal distance of ours and of Vicon's from their starts at PyShoe's alignment sample, m.
+    align_disp_m: (f64, f64),
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -264,11 +266,17 @@ fn main() {
                     &t.data.vicon_m,
                     &tr.footfalls,
                 );
+                let sc = score(&tr.position_m, &t.data.vicon_m);
+                let from_start = |p: &[nalgebra::Vector3<f64>]| {
+                    p.get(sc.align_index)
+                        .map_or(f64::NAN, |q| (q - p[0]).xy().norm())
+                };
                 Result1 {
+                    align_disp_m: (from_start(&tr.position_m), from_start(&t.data.vicon_m)),
                     heading_at_align_deg: h.at_align_deg,
                     drift_deg_per_min: h.drift_deg_per_min,
                     drift_deg_per_100m: h.drift_deg_per_100m,
-                    score: score(&tr.position_m, &t.data.vicon_m),
+                    score: sc,
                     waited: score(&w.position_m[walk.clone()], &t.data.vicon_m),
                     waited_onsets: w.summary.stance_periods,
                     onsets: tr.summary.stance_periods,
@@ -364,6 +372,8 @@ fn main() {
     let (mut out_ls, mut out_ls_ratio, mut out_drift) = (Vec::new(), Vec::new(), Vec::new());
     // The walks whose footfalls are off the labels, with what the labels do not shape (`label_audit`).
     let mut audits = Vec::new();
+    // The trials where PyShoe's alignment falls back to its sample 300 (ours never 0.8 m out).
+    let mut fallbacks = Vec::new();
     // Stance onsets within 10 % of the labels, on the walks (2018-02-09 is hand-carried, not a walk).
     let (mut walks, mut onsets_ok, mut raw_ok, mut vicon_ok) = (0, 0, 0, 0);
     let within = |a: usize, b: usize| (a as f64 - b as f64).abs() <= 0.1 * b.max(1) as f64;
@@ -379,6 +389,19 @@ fn main() {
                 out_drift.push(r.drift_deg_per_min.abs());
             }
             out_waited.push(waited_ratio(c, t));
+            if r.score.align_index == FALLBACK_INDEX && r.align_disp_m.0 < ALIGN_DIST_M {
+                fallbacks.push(format!(
+                    "  {}: ours is never {ALIGN_DIST_M} m from its start, so PyShoe's alignment falls back to its \
+                     sample {FALLBACK_INDEX}; by then ours had moved {:.1e} m and Vicon's {:.1e} m, so the turn it \
+                     applies ({:+.0} deg) is the direction of noise (least squares: ratio {:.2}; \
+                     `examples/heading_drift` gives the range over every turn)",
+                    tr.info.trial,
+                    r.align_disp_m.0,
+                    r.align_disp_m.1,
+                    r.score.yaw_rad.to_degrees(),
+                    r.score.armse_least_squares_m / tr.info.best_error_m
+                ));
+            }
             if tr.session != "2018-02-09" {
                 walks += 1;
                 onsets_ok += usize::from(within(r.onsets, labelled[t]));
@@ -424,6 +447,9 @@ fn main() {
         median(&mut out_waited.clone()),
         out_waited.iter().cloned().fold(0.0, f64::max)
     );
+    for f in &fallbacks {
+        println!("{f}");
+    }
     for (t, a) in &audits {
         let span = |v: &mut dyn Iterator<Item = f64>| {
             let v: Vec<f64> = v.collect();

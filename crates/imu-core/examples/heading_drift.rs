@@ -115,6 +115,58 @@ fn zupt_yaw_deg(rec: &imu_core::Recording, stance: &[bool], o: &TrackOptions) ->
         .map_or(f64::NAN, |e| e.zupt_yaw_rad.to_degrees())
 }
 
+/// Where PyShoe's alignment falls back to its sample 300 (the estimate never 0.8 m from its start), the
+/// turn it applies is the direction of whatever the two tracks moved by then: the ARMSE over every turn of
+/// the track about its start (1 deg steps), as a range and as the mean over turns, beside the one PyShoe's
+/// rule picked.
+fn fallback_spread(
+    info: &trials::TrialInfo,
+    track_m: &[nalgebra::Vector3<f64>],
+    vicon_m: &[nalgebra::Vector3<f64>],
+    s: &imu_core::navigation::pyshoe_score::PyShoeScore,
+) -> Option<String> {
+    use imu_core::navigation::pyshoe_score::{to_pyshoe_frame, ALIGN_DIST_M, FALLBACK_INDEX};
+    let est = to_pyshoe_frame(track_m);
+    let n = est.len().min(vicon_m.len());
+    if s.align_index != FALLBACK_INDEX || n <= FALLBACK_INDEX {
+        return None;
+    }
+    let moved = |p: &[nalgebra::Vector3<f64>]| (p[FALLBACK_INDEX] - p[0]).xy().norm();
+    if moved(&est) >= ALIGN_DIST_M {
+        return None;
+    }
+    let (e0, t0) = (est[0], vicon_m[0]);
+    let per_turn: Vec<f64> = (0..360)
+        .map(|deg| {
+            let r = nalgebra::Rotation3::from_axis_angle(
+                &nalgebra::Vector3::z_axis(),
+                f64::from(deg).to_radians(),
+            );
+            let turned: Vec<_> = est[..n].iter().map(|p| r * (p - e0) + t0).collect();
+            imu_core::navigation::track_metrics::armse(&turned, &vicon_m[..n], 2)
+        })
+        .collect();
+    let lo = per_turn.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = per_turn.iter().cloned().fold(0.0, f64::max);
+    let mean = per_turn.iter().sum::<f64>() / 360.0;
+    let b = info.best_error_m;
+    Some(format!(
+        "{}: PyShoe's alignment falls back to sample {FALLBACK_INDEX} (ours never {ALIGN_DIST_M} m out); by then \
+         ours had moved {:.1e} m and Vicon's {:.1e} m, so its turn ({:+.0} deg) is noise's direction: \
+         over every turn the ARMSE spans {lo:.4}..{hi:.4} m (ratio {:.2}..{:.2}), mean {mean:.4} m (ratio {:.2}); \
+         PyShoe's rule gave {:.4} m (ratio {:.2})",
+        info.trial,
+        moved(&est),
+        moved(vicon_m),
+        s.yaw_rad.to_degrees(),
+        lo / b,
+        hi / b,
+        mean / b,
+        s.armse_m,
+        s.armse_m / b
+    ))
+}
+
 fn main() -> Result<(), String> {
     let all = trials::load_all()?;
     let o = options();
@@ -127,6 +179,7 @@ fn main() -> Result<(), String> {
     let (mut drifts, mut fwd_drifts, mut zupt_rates) = (Vec::new(), Vec::new(), Vec::new());
     let mut ratios = Vec::new();
     let mut lengths = Vec::new();
+    let mut fallbacks = Vec::new();
     for t in &all {
         let mut uniform = t.data.recording.clone();
         if env_f("DT") == Some(1.0) {
@@ -224,6 +277,9 @@ fn main() -> Result<(), String> {
             ));
         }
         series.push((t.info.trial.clone(), h.strides));
+        if let Some(line) = fallback_spread(&t.info, &tr.position_m, &t.data.vicon_m, &s) {
+            fallbacks.push(line);
+        }
     }
     let med_abs = |v: &[f64]| {
         let mut a: Vec<f64> = v
@@ -265,6 +321,9 @@ fn main() -> Result<(), String> {
         0.5 * (ratios[7] + ratios[8]),
         ratios[15]
     );
+    for f in &fallbacks {
+        println!("{f}");
+    }
     lengths.sort_by(f64::total_cmp);
     println!(
         "stride path ours / Vicon's over the {} walks (footfall to footfall): median {:.4}, range {:.4}..{:.4}",
