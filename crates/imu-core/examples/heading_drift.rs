@@ -9,7 +9,7 @@
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
 //! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`), `GSCALE=x,y,z` / `ASCALE=x,y,z` the gyro's / accelerometer's samples scaled per axis (issue 19: 1.02 on the gyro's y lengthens the strides to 0.985 of Vicon's, median 1.05, worst 2.21; on its x or z it ruins heading, 1.7-1.9; 1.02 on every accelerometer axis gives 0.993 and 1.00 / 2.37 but would read 10.0 m/s^2 at rest, and the rest reading is g to 0.2 %; 1.02 on the accelerometer's x alone, the axis the rest reading leaves untested, gives 0.983 and 1.01 / 2.31, but the hand-carried 2018-02-09-11-19-39 goes 0.84 -> 1.89: `examples/stride_length`; `CLIPFIX=1` repairs the gyro where it clips (`unclip`: PyShoe's y axis flattens at about -9.1 rad/s on 7 of the 16 trials, 9-96 samples each): 2017-11-22-11-22-03 1.14 -> 1.08, 2017-11-27-11-13-10 1.25 -> 1.12, 2017-12-15-17-59-19 1.04 -> 1.00, 2017-11-27-11-11-24 0.77 -> 0.76, the rest unchanged, median 1.07 and worst 2.13 unchanged; not in the track because its level rule (7.5 rad/s) is read off this sensor, and a level-free rule (flat above 4 rad/s for 15 ms) also takes 220-400 real samples per unclipped trial),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
-//! heading error against time for every trial.
+//! heading error against time and against the distance walked for every trial.
 
 #[path = "../benches/common/gyro_clipping.rs"]
 mod gyro_clipping;
@@ -390,39 +390,51 @@ fn xio(o: &TrackOptions) -> Result<(), String> {
     Ok(())
 }
 
-/// Heading error against time, one polyline per trial.
+/// Heading error against time (top panel) and against the distance walked (bottom), one polyline per
+/// trial, the same colour in both.
 fn svg(series: &[(String, Vec<heading::StrideHeading>)]) -> String {
-    let (w, h, m) = (900.0, 500.0, 50.0);
-    let tmax = series
-        .iter()
-        .flat_map(|(_, s)| s.iter().map(|x| x.t_s))
-        .fold(1.0, f64::max);
+    let (w, ph, m) = (900.0, 360.0, 50.0);
     let emax = series
         .iter()
         .flat_map(|(_, s)| s.iter().map(|x| x.error_deg.abs()))
         .fold(1.0, f64::max)
         .min(30.0);
-    let x = |t: f64| m + (w - 2.0 * m) * t / tmax;
-    let y = |e: f64| h / 2.0 - (h / 2.0 - m) * e.clamp(-emax, emax) / emax;
     let mut out = format!(
-        "<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' font-family='sans-serif' font-size='12'>\n\
-         <rect width='100%' height='100%' fill='white'/>\n\
-         <line x1='{m}' y1='{}' x2='{}' y2='{}' stroke='#888'/>\n\
-         <text x='{m}' y='20'>stride heading error after PyShoe's alignment, deg (+-{emax:.1}) against time (0-{tmax:.0} s), 16 PyShoe trials</text>\n",
-        h / 2.0,
-        w - m,
-        h / 2.0
+        "<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{}' font-family='sans-serif' font-size='12'>\n\
+         <rect width='100%' height='100%' fill='white'/>\n",
+        2.0 * ph
     );
-    for (i, (_, s)) in series.iter().enumerate() {
-        let hue = (i * 360 / series.len().max(1)) as f64;
-        let pts: Vec<String> = s
+    let panels: [(&str, &str, fn(&heading::StrideHeading) -> f64); 2] = [
+        ("time", "s", |p| p.t_s),
+        ("distance walked", "m", |p| p.walked_m),
+    ];
+    for (row, (what, unit, at)) in panels.into_iter().enumerate() {
+        let top = row as f64 * ph;
+        let xmax = series
             .iter()
-            .map(|p| format!("{:.1},{:.1}", x(p.t_s), y(p.error_deg)))
-            .collect();
+            .flat_map(|(_, s)| s.iter().map(at))
+            .fold(1.0, f64::max);
+        let x = |v: f64| m + (w - 2.0 * m) * v / xmax;
+        let y = |e: f64| top + ph / 2.0 - (ph / 2.0 - m) * e.clamp(-emax, emax) / emax;
         out.push_str(&format!(
-            "<polyline fill='none' stroke='hsl({hue},70%,45%)' points='{}'/>\n",
-            pts.join(" ")
+            "<line x1='{m}' y1='{0}' x2='{1}' y2='{0}' stroke='#888'/>\n\
+             <text x='{m}' y='{2}'>stride heading error after PyShoe's alignment, deg (+-{emax:.1}) against {what} \
+             (0-{xmax:.0} {unit}), 16 PyShoe trials</text>\n",
+            y(0.0),
+            w - m,
+            top + 20.0
         ));
+        for (i, (_, s)) in series.iter().enumerate() {
+            let hue = (i * 360 / series.len().max(1)) as f64;
+            let pts: Vec<String> = s
+                .iter()
+                .map(|p| format!("{:.1},{:.1}", x(at(p)), y(p.error_deg)))
+                .collect();
+            out.push_str(&format!(
+                "<polyline fill='none' stroke='hsl({hue},70%,45%)' points='{}'/>\n",
+                pts.join(" ")
+            ));
+        }
     }
     out.push_str("</svg>\n");
     out
