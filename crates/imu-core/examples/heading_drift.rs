@@ -390,6 +390,13 @@ fn xio(o: &TrackOptions) -> Result<(), String> {
     Ok(())
 }
 
+/// What a panel plots along x: its name, unit, and the stride's value.
+type Axis = (
+    &'static str,
+    &'static str,
+    fn(&heading::StrideHeading) -> f64,
+);
+
 /// Heading error against time (top panel) and against the distance walked (bottom), one polyline per
 /// trial, the same colour in both.
 fn svg(series: &[(String, Vec<heading::StrideHeading>)]) -> String {
@@ -404,7 +411,7 @@ fn svg(series: &[(String, Vec<heading::StrideHeading>)]) -> String {
          <rect width='100%' height='100%' fill='white'/>\n",
         2.0 * ph
     );
-    let panels: [(&str, &str, fn(&heading::StrideHeading) -> f64); 2] = [
+    let panels: [Axis; 2] = [
         ("time", "s", |p| p.t_s),
         ("distance walked", "m", |p| p.walked_m),
     ];
