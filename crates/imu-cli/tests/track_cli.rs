@@ -157,6 +157,37 @@ fn bad_arguments_say_what_to_do() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read"));
 }
 
+/// A corrupted file whose readings reach 1e300 (finite, so the CSV reader takes them) makes the track
+/// infinite: the command fails with a sentence and writes no track of NaN.
+#[test]
+fn a_corrupted_reading_fails_with_a_sentence_not_a_nan_track() {
+    let mut text = String::from("t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z\n");
+    for k in 0..1000 {
+        let ax = if k == 600 { "1e300" } else { "0" };
+        text.push_str(&format!("{},{ax},0,9.80665,0,0,0\n", k as f64 * 0.005));
+    }
+    let file = tmp("corrupted.csv");
+    std::fs::write(&file, text).unwrap();
+    let out = tmp("corrupted-track.csv");
+    let _ = std::fs::remove_file(&out);
+    let o = bin()
+        .arg("track")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("became infinite or undefined")
+            && err.contains("up to 1.000e300 m/s^2")
+            && err.contains("most extreme reading at 3.00 s"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
 #[test]
 fn level_floor_closes_the_xio_short_walk_and_can_be_turned_off() {
     let run = |extra: &[&str], name: &str| {

@@ -266,6 +266,19 @@ pub enum TrackError {
     Thesis(#[from] ThesisError),
     #[error("the tracking was cancelled")]
     Cancelled,
+    /// The integration left the finite numbers: no sensor reads what made it so.
+    #[error(
+        "the track could not be computed: it became infinite or undefined. The recording reads up to {acc_mps2:.3e} m/s^2 and {gyr_rad_s:.3e} rad/s (the most extreme reading at {t_s:.2} s), where an MPU-9250 reads at most 157 m/s^2 and 34.9 rad/s: check the file's units and that it is not corrupted"
+    )]
+    Diverged {
+        /// Time of the most extreme reading against an MPU-9250's full scale (the likely cause; the
+        /// smoother spreads a non-finite state back to the start), s since the first sample.
+        t_s: f64,
+        /// The largest accelerometer reading on any axis, m/s^2.
+        acc_mps2: f64,
+        /// The largest gyrometer reading on any axis, rad/s.
+        gyr_rad_s: f64,
+    },
 }
 
 /// Why a track cannot be turned north-up (`Track::turn_north_up`).
@@ -494,6 +507,23 @@ pub fn track(
         }
     };
     progress.report(1.0, "done");
+    if position_m
+        .iter()
+        .chain(&velocity_mps)
+        .any(|p| !p.iter().all(|x| x.is_finite()))
+    {
+        let peak = |v: &[Vector3<f64>]| v.iter().map(|x| x.amax()).fold(0.0, f64::max);
+        // Against an MPU-9250's full scale (+-16 g, +-2000 deg/s).
+        let extreme = |k: usize| (acc[k].amax() / 157.0).max(gyr[k].amax() / 34.9);
+        let k = (0..n)
+            .max_by(|&a, &b| extreme(a).total_cmp(&extreme(b)))
+            .unwrap_or(0);
+        return Err(TrackError::Diverged {
+            t_s: rec.t_s[k] - rec.t_s[0],
+            acc_mps2: peak(acc),
+            gyr_rad_s: peak(gyr),
+        });
+    }
     let inputs = DriftInputs::from_still(
         &acc[init.clone()],
         &gyr[init.clone()],
@@ -607,5 +637,30 @@ mod tests {
             Err(TrackError::Recording(RecordingError::MissingSensor(_)))
         ));
         assert_eq!("thesis".parse::<TrackMethod>(), Ok(TrackMethod::Thesis));
+    }
+
+    /// A reading far beyond any sensor (a corrupted file) makes the track infinite: a typed error that
+    /// says when and what the recording reads, never a track of NaN.
+    #[test]
+    fn a_reading_beyond_any_sensor_is_an_error_not_a_nan_track() {
+        let mut r = still_then_push();
+        let k = 700;
+        r.acc.as_mut().unwrap()[k] = Vector3::new(1e300, -1e300, 1e300);
+        let err = track(&r, None, &TrackOptions::default(), &mut Silent).unwrap_err();
+        let TrackError::Diverged {
+            t_s,
+            acc_mps2,
+            gyr_rad_s,
+        } = err
+        else {
+            panic!("{err:?}");
+        };
+        assert_eq!(t_s, r.t_s[k] - r.t_s[0]);
+        assert_eq!(acc_mps2, 1e300);
+        assert!(gyr_rad_s < 10.0, "{gyr_rad_s}");
+        assert!(err.to_string().contains("check the file's units"), "{err}");
+        // The same recording without the spike tracks.
+        r.acc.as_mut().unwrap()[k] = r.acc.as_ref().unwrap()[k - 1];
+        assert!(track(&r, None, &TrackOptions::default(), &mut Silent).is_ok());
     }
 }
