@@ -268,9 +268,13 @@ pub enum TrackError {
     Cancelled,
     /// The integration left the finite numbers: no sensor reads what made it so.
     #[error(
-        "the track could not be computed: it became infinite or undefined. The recording reads up to {acc_mps2:.3e} m/s^2 and {gyr_rad_s:.3e} rad/s (the most extreme reading at {t_s:.2} s), where an MPU-9250 reads at most 157 m/s^2 and 34.9 rad/s: check the file's units and that it is not corrupted"
+        "the track could not be computed: it became infinite or undefined. The recording{} reads up to {acc_mps2:.3e} m/s^2 and {gyr_rad_s:.3e} rad/s (the most extreme reading at {t_s:.2} s), where an MPU-9250 reads at most 157 m/s^2 and 34.9 rad/s: {}",
+        if *calibrated { " with the calibration applied" } else { "" },
+        if *calibrated { "check the calibration (track without it to compare), the file's units, and that neither is corrupted" } else { "check the file's units and that it is not corrupted" }
     )]
     Diverged {
+        /// Whether a calibration was applied first (it may be the cause).
+        calibrated: bool,
         /// Time of the most extreme reading against an MPU-9250's full scale (the likely cause; the
         /// smoother spreads a non-finite state back to the start), s since the first sample.
         t_s: f64,
@@ -519,6 +523,7 @@ pub fn track(
             .max_by(|&a, &b| extreme(a).total_cmp(&extreme(b)))
             .unwrap_or(0);
         return Err(TrackError::Diverged {
+            calibrated: cal.is_some(),
             t_s: rec.t_s[k] - rec.t_s[0],
             acc_mps2: peak(acc),
             gyr_rad_s: peak(gyr),
@@ -648,6 +653,7 @@ mod tests {
         r.acc.as_mut().unwrap()[k] = Vector3::new(1e300, -1e300, 1e300);
         let err = track(&r, None, &TrackOptions::default(), &mut Silent).unwrap_err();
         let TrackError::Diverged {
+            calibrated: false,
             t_s,
             acc_mps2,
             gyr_rad_s,
@@ -662,5 +668,27 @@ mod tests {
         // The same recording without the spike tracks.
         r.acc.as_mut().unwrap()[k] = r.acc.as_ref().unwrap()[k - 1];
         assert!(track(&r, None, &TrackOptions::default(), &mut Silent).is_ok());
+        // A calibration file whose gyro bias is corrupted (1e298 rad/s): the sentence names it.
+        use crate::calibration::{CalibrationMeta, SensorCalibration, SensorModel};
+        let mut cal = CalibrationSet::default();
+        cal.set(SensorCalibration::new(
+            SensorKind::Gyrometer,
+            SensorModel::try_new(
+                nalgebra::Matrix3::identity(),
+                Vector3::new(-1.15e298, 0.0, 0.0),
+            )
+            .unwrap(),
+            CalibrationMeta::default(),
+        ));
+        let err = track(&r, Some(&cal), &TrackOptions::default(), &mut Silent).unwrap_err();
+        assert!(
+            matches!(err, TrackError::Diverged { calibrated: true, gyr_rad_s, .. } if gyr_rad_s > 1e298),
+            "{err:?}"
+        );
+        assert!(
+            err.to_string().contains("with the calibration applied")
+                && err.to_string().contains("check the calibration"),
+            "{err}"
+        );
     }
 }
