@@ -7,6 +7,7 @@
 // Runs on a page of its own.
 
 import { openPage, fitsPhone } from './harness.mjs';
+import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -278,6 +279,26 @@ export async function runPositionChecks(h) {
     await page.keyboard.press('Space');
     assert(!(await mag.isChecked()), 'Space did not untick the magnetometer');
     return `${taken} heading updates, x axis at bearing ${bearing} deg; end ${a.join(', ')} -> ${b.join(', ')} (turned ${turn.toFixed(1)} deg); straight line: "${refused.slice(0, 120)}"`;
+  });
+  await check('Position 13: a corrupted file (a reading of 1e300) ends in a sentence that says what it reads and what to check, not a track of NaN', async () => {
+    const { TMP } = h;
+    const rows = ['t_s,acc_x,acc_y,acc_z,gyr_x,gyr_y,gyr_z'];
+    for (let k = 0; k < 1000; k++) rows.push(`${(k * 0.005).toFixed(3)},${k === 600 ? '1e300' : '0'},0,9.80665,0,0,0`);
+    const file = path.join(TMP, 'corrupted.csv');
+    fs.writeFileSync(file, rows.join('\n') + '\n');
+    const errorsBefore = pageErrors.length;
+    await importWalk(file, 'corrupted.csv');
+    await page.click('#position-compute');
+    const text = await waitFor(async () => {
+      if (await page.locator('#position-progress').count()) return '';
+      return (await page.locator('#position-error').count()) ? page.locator('#position-error').innerText() : '';
+    }, 60000, 'the corrupted file refused');
+    assert(/became infinite or undefined/.test(text) && /up to 1\.000e300 m\/s\^2/.test(text)
+      && /most extreme reading at 3\.00 s/.test(text) && /check the file's units/.test(text), text);
+    const summary = await page.locator('#position-summary-line').innerText().catch(() => '');
+    assert(!/NaN/.test(summary), `a NaN summary is shown: ${summary}`);
+    assert(pageErrors.length === errorsBefore, `page errors: ${pageErrors.slice(errorsBefore).join('; ')}`);
+    return text.slice(0, 160);
   });
   await page.close();
 }
