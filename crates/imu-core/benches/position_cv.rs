@@ -389,7 +389,7 @@ fn main() {
                 out_drift.push(r.drift_deg_per_min.abs());
             }
             out_waited.push(waited_ratio(c, t));
-            if r.score.align_index == FALLBACK_INDEX && r.align_disp_m.0 < ALIGN_DIST_M {
+            if r.score.fell_back {
                 fallbacks.push(format!(
                     "  {}: ours is never {ALIGN_DIST_M} m from its start, so PyShoe's alignment falls back to its \
                      sample {FALLBACK_INDEX}; by then ours had moved {:.1e} m and Vicon's {:.1e} m, so the turn it \

@@ -128,13 +128,10 @@ fn fallback_spread(
     use imu_core::navigation::pyshoe_score::{to_pyshoe_frame, ALIGN_DIST_M, FALLBACK_INDEX};
     let est = to_pyshoe_frame(track_m);
     let n = est.len().min(vicon_m.len());
-    if s.align_index != FALLBACK_INDEX || n <= FALLBACK_INDEX {
+    if !s.fell_back || n <= FALLBACK_INDEX {
         return None;
     }
     let moved = |p: &[nalgebra::Vector3<f64>]| (p[FALLBACK_INDEX] - p[0]).xy().norm();
-    if moved(&est) >= ALIGN_DIST_M {
-        return None;
-    }
     let (e0, t0) = (est[0], vicon_m[0]);
     let per_turn: Vec<f64> = (0..360)
         .map(|deg| {

@@ -268,8 +268,10 @@ pub enum TrackError {
     Cancelled,
     /// The integration left the finite numbers: no sensor reads what made it so.
     #[error(
-        "the track could not be computed: it became infinite or undefined. The recording{} reads up to {acc_mps2:.3e} m/s^2 and {gyr_rad_s:.3e} rad/s (the most extreme reading at {t_s:.2} s), where an MPU-9250 reads at most 157 m/s^2 and 34.9 rad/s: {}",
+        "the track could not be computed: it became infinite or undefined. The recording{} reads up to {acc_mps2:.3e} m/s^2 and {gyr_rad_s:.3e} rad/s (the most extreme reading at {t_s:.2} s), where an MPU-9250 reads at most {:.0} m/s^2 and {:.1} rad/s: {}",
         if *calibrated { " with the calibration applied" } else { "" },
+        MPU9250_ACC_FULL_SCALE_MPS2,
+        MPU9250_GYR_FULL_SCALE_RAD_S,
         if *calibrated { "check the calibration (track without it to compare), the file's units, and that neither is corrupted" } else { "check the file's units and that it is not corrupted" }
     )]
     Diverged {
@@ -284,6 +286,11 @@ pub enum TrackError {
         gyr_rad_s: f64,
     },
 }
+
+/// An MPU-9250's widest accelerometer range, +-16 g, m/s^2 (`TrackError::Diverged` measures readings by it).
+const MPU9250_ACC_FULL_SCALE_MPS2: f64 = 16.0 * 9.80665;
+/// An MPU-9250's widest gyro range, +-2000 deg/s, rad/s.
+const MPU9250_GYR_FULL_SCALE_RAD_S: f64 = 2000.0 * std::f64::consts::PI / 180.0;
 
 /// Why a track cannot be turned north-up (`Track::turn_north_up`).
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -517,8 +524,10 @@ pub fn track(
         .any(|p| !p.iter().all(|x| x.is_finite()))
     {
         let peak = |v: &[Vector3<f64>]| v.iter().map(|x| x.amax()).fold(0.0, f64::max);
-        // Against an MPU-9250's full scale (+-16 g, +-2000 deg/s).
-        let extreme = |k: usize| (acc[k].amax() / 157.0).max(gyr[k].amax() / 34.9);
+        let extreme = |k: usize| {
+            (acc[k].amax() / MPU9250_ACC_FULL_SCALE_MPS2)
+                .max(gyr[k].amax() / MPU9250_GYR_FULL_SCALE_RAD_S)
+        };
         let k = (0..n)
             .max_by(|&a, &b| extreme(a).total_cmp(&extreme(b)))
             .unwrap_or(0);

@@ -33,6 +33,9 @@ pub struct PyShoeScore {
     pub armse_least_squares_m: f64,
     /// The sample PyShoe's alignment used.
     pub align_index: usize,
+    /// Whether that is PyShoe's fallback sample (`FALLBACK_INDEX`) because the estimate never gets
+    /// `ALIGN_DIST_M` from its start: the turn is then set by whatever both tracks moved by that sample.
+    pub fell_back: bool,
     /// The rotation about z PyShoe's alignment applied to the reflected estimate, rad.
     pub yaw_rad: f64,
 }
@@ -48,23 +51,31 @@ pub fn to_pyshoe_frame(track_m: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
 /// PyShoe's `align_plots` on an estimate already in the truth's frame: the alignment that takes `est`
 /// (start moved to the truth's start, rotated about z) onto `truth`, and the sample it used.
 pub fn align_plots(est: &[Vector3<f64>], truth: &[Vector3<f64>]) -> (Alignment, usize) {
+    let (al, ind, _) = align_plots_and_fallback(est, truth);
+    (al, ind)
+}
+
+/// `align_plots`, and whether the sample is PyShoe's fallback (the estimate never `ALIGN_DIST_M` out).
+fn align_plots_and_fallback(
+    est: &[Vector3<f64>],
+    truth: &[Vector3<f64>],
+) -> (Alignment, usize, bool) {
     let n = est.len().min(truth.len());
     if n == 0 {
         let id = Alignment {
             yaw_rad: 0.0,
             translation_m: Vector3::zeros(),
         };
-        return (id, 0);
+        return (id, 0, false);
     }
     let e0 = est[0];
     // d_i = |xy(est[i + 1] - est[0])|; ind = first i with d_i >= dist.
-    let ind = (1..n)
+    let reached = (1..n)
         .find(|&j| (est[j] - e0).xy().norm() >= ALIGN_DIST_M)
-        .map(|j| j - 1)
-        .unwrap_or(FALLBACK_INDEX);
+        .map(|j| j - 1);
     // PyShoe would fail on a trial shorter than its fallback sample; we use the last one.
-    let ind = ind.min(n - 1);
-    (align_at_sample(est, truth, ind), ind)
+    let ind = reached.unwrap_or(FALLBACK_INDEX).min(n - 1);
+    (align_at_sample(est, truth, ind), ind, reached.is_none())
 }
 
 /// Scores a right-handed z-up track (`track_m`, one position per sample) against PyShoe's `vicon_m`.
@@ -78,7 +89,7 @@ pub fn score_and_align(
     vicon_m: &[Vector3<f64>],
 ) -> (PyShoeScore, Vec<Vector3<f64>>) {
     let est = to_pyshoe_frame(track_m);
-    let (al, ind) = align_plots(&est, vicon_m);
+    let (al, ind, fell_back) = align_plots_and_fallback(&est, vicon_m);
     let aligned = al.apply_all(&est);
     let armse_m = armse(&aligned, vicon_m, 2);
     let ls = align_least_squares(&est, vicon_m);
@@ -87,6 +98,7 @@ pub fn score_and_align(
         armse_rounded_m: (armse_m * 1e3).round() / 1e3,
         armse_least_squares_m: armse(&ls.apply_all(&est), vicon_m, 2),
         align_index: ind,
+        fell_back,
         yaw_rad: al.yaw_rad,
     };
     (s, aligned)
@@ -139,6 +151,7 @@ mod tests {
         ours[77].y = -0.05;
         let s = score(&ours, &truth);
         assert_eq!(s.align_index, 77);
+        assert!(!s.fell_back);
         // Turned by atan(0.05 / 0.7931) about the start: lateral error 0.063 m per metre out.
         let yaw = (0.05f64 / (77.0 * 0.0103)).atan();
         assert!((s.yaw_rad + yaw).abs() < 1e-12, "{}", s.yaw_rad);
@@ -162,6 +175,8 @@ mod tests {
             .map(|k| Vector3::new(k as f64 * 1e-4, 0.0, 0.0))
             .collect();
         assert_eq!(align_plots(&still, &still).1, FALLBACK_INDEX);
+        let s = score(&still, &still);
+        assert!(s.fell_back && s.align_index == FALLBACK_INDEX, "{s:?}");
         assert_eq!(align_plots(&still[..100], &still[..100]).1, 99);
     }
 }
