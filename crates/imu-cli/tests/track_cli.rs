@@ -170,15 +170,13 @@ fn a_corrupted_reading_fails_with_a_sentence_not_a_nan_track() {
     std::fs::write(&file, text).unwrap();
     let out = tmp("corrupted-track.csv");
     let _ = std::fs::remove_file(&out);
-    let o = bin()
-        .arg("track")
-        .arg(&file)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let err = String::from_utf8_lossy(&o.stderr);
+    let (ok, _, err) = common::run([
+        "track".as_ref(),
+        file.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ]);
+    assert!(!ok);
     assert!(
         err.contains("became infinite or undefined")
             && err.contains("up to 1.000e300 m/s^2")
