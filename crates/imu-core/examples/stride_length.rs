@@ -21,6 +21,7 @@
 //!
 //! `cargo run --release -p imu-core --example stride_length` (`PHASE=1` prints the per-trial profiles).
 
+#[allow(dead_code)] // ceiling_runs serves heading_drift only
 #[path = "../benches/common/gyro_clipping.rs"]
 mod gyro_clipping;
 #[path = "../benches/common/pyshoe_trials.rs"]
