@@ -21,7 +21,7 @@ mod trials;
 
 use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
-use imu_core::navigation::position::{track, TrackOptions};
+use imu_core::navigation::position::{track, GyrSaturationOptions, TrackOptions};
 use imu_core::navigation::pyshoe_score::{score, PyShoeScore, ALIGN_DIST_M, FALLBACK_INDEX};
 use imu_core::navigation::stance_detector::{
     detect_stance_adaptive, drop_short_runs, stance_onsets, stance_periods, StanceOptions,
@@ -54,6 +54,8 @@ struct Candidate {
     zupt_leaves_yaw_bias: bool,
     /// Two-sample coning term of the attitude step (`TrackOptions::coning`).
     coning: bool,
+    /// A saturated gyro's treatment (`TrackOptions::gyr_saturation`); `None`: off.
+    gyr_saturation: Option<GyrSaturationOptions>,
 }
 
 impl Candidate {
@@ -75,6 +77,7 @@ impl Candidate {
             zupt_leaves_yaw: self.zupt_leaves_yaw,
             zupt_leaves_yaw_bias: self.zupt_leaves_yaw_bias,
             coning: self.coning,
+            gyr_saturation: self.gyr_saturation,
             noise: imu_core::navigation::zupt_eskf::EskfNoise {
                 zero_velocity_mps: self.zero_velocity_mps,
                 acc_mps2_per_sqrt_hz: self.acc_noise,
@@ -85,7 +88,7 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}, ZUPT yaw {}, coning {}",
+            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}, ZUPT yaw {}, coning {}, saturation {}",
             self.quantile,
             self.margin_decades,
             self.window_s,
@@ -103,7 +106,13 @@ impl Candidate {
                 (true, false) => "left",
                 (_, true) => "left with its bias",
             },
-            if self.coning { "on" } else { "off" }
+            if self.coning { "on" } else { "off" },
+            self.gyr_saturation.map_or("off".to_string(), |g| format!(
+                "{:.2} rad/s ({} runs within {:.0} %)",
+                g.sigma_rad_s,
+                g.min_runs,
+                g.band * 100.0
+            ))
         )
     }
 }
@@ -150,7 +159,27 @@ fn median(v: &mut [f64]) -> f64 {
 /// out of sample it scores as without (median 1.07, worst 2.13, least squares 0.0274 m; |drift| 6.6
 /// against 6.5 deg/min, the wait's worst 2.61 against 2.60) and x-io's loops end 49 / 143 mm (48 / 136):
 /// no win, loops worse, so it stays off and out of the default grid.
-fn heading_grid() -> Vec<(bool, bool, bool)> {
+/// A saturated gyro (`gyro_saturation`): off, or the attitude's uncertainty widened on the ceiling by
+/// 0.5, 1 or 3 rad/s (a ceiling hit by 8 runs within 3 % of the extreme), or by 1 rad/s where 4 runs
+/// within 5 % suffice.
+fn saturation_grid() -> Vec<Option<GyrSaturationOptions>> {
+    let s = |band, min_runs, sigma_rad_s| {
+        Some(GyrSaturationOptions {
+            band,
+            min_runs,
+            sigma_rad_s,
+        })
+    };
+    vec![
+        None,
+        s(0.03, 8, 0.5),
+        s(0.03, 8, 1.0),
+        s(0.03, 8, 3.0),
+        s(0.05, 4, 1.0),
+    ]
+}
+
+fn heading_grid() -> Vec<(bool, bool, bool, Option<GyrSaturationOptions>)> {
     let on = |name: &str| std::env::var(name).is_ok_and(|v| v == "1");
     let yaw = if on("CV_ZUPT_YAW") {
         vec![(false, false), (true, false), (true, true)]
@@ -162,8 +191,10 @@ fn heading_grid() -> Vec<(bool, bool, bool)> {
     } else {
         vec![false]
     };
+    let sat = saturation_grid();
     yaw.iter()
         .flat_map(|&(a, b)| coning.iter().map(move |&c| (a, b, c)))
+        .flat_map(|(a, b, c)| sat.iter().map(move |&g| (a, b, c, g)))
         .collect()
 }
 
@@ -202,7 +233,9 @@ fn main() {
                         // choice on all 16 (0.5 rad/s) takes x-io's loops to 51 / 167 mm (48 / 136):
                         // not kept, off.
                         let yaw_rate_hold_rad_s = None;
-                        for (zupt_leaves_yaw, zupt_leaves_yaw_bias, coning) in heading_grid() {
+                        for (zupt_leaves_yaw, zupt_leaves_yaw_bias, coning, gyr_saturation) in
+                            heading_grid()
+                        {
                             grid.push(Candidate {
                                 quantile,
                                 margin_decades,
@@ -218,6 +251,7 @@ fn main() {
                                 zupt_leaves_yaw,
                                 zupt_leaves_yaw_bias,
                                 coning,
+                                gyr_saturation,
                             });
                         }
                     }
@@ -500,6 +534,7 @@ fn main() {
         zupt_leaves_yaw: d.zupt_leaves_yaw,
         zupt_leaves_yaw_bias: d.zupt_leaves_yaw_bias,
         coning: d.coning,
+        gyr_saturation: d.gyr_saturation,
     };
     println!(
         "choice on all 16: {}; the code's defaults: {} ({})",

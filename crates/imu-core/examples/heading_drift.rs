@@ -20,7 +20,7 @@ mod heading;
 mod trials;
 
 use imu_core::navigation::drift_elimination::HdeOptions;
-use imu_core::navigation::position::{track, TrackOptions};
+use imu_core::navigation::position::{track, GyrSaturationOptions, TrackOptions};
 use imu_core::navigation::pyshoe_score::score;
 use imu_core::Silent;
 
@@ -113,6 +113,14 @@ fn options() -> TrackOptions {
                 b.to_radians()
             },
             ..Default::default()
+        });
+    }
+    if let Some(s) = env_f("SAT") {
+        // SAT=sigma_rad_s (0: off), SAT_BAND=fraction, SAT_RUNS=count (`GyrSaturationOptions`).
+        o.gyr_saturation = (s > 0.0).then(|| GyrSaturationOptions {
+            band: env_f("SAT_BAND").unwrap_or(0.03),
+            min_runs: env_f("SAT_RUNS").unwrap_or(8.0) as usize,
+            sigma_rad_s: s,
         });
     }
     if let Some(b) = env_f("SMOOTH") {

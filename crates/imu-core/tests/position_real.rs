@@ -65,6 +65,52 @@ fn pyshoe_walks_within_pyshoes_best() {
     }
 }
 
+/// A saturated gyro (`gyro_saturation`): on PyShoe's 2017-11-27-11-13-10 the x axis sits at about -9.6
+/// rad/s in 16 strides. With the defaults (the saturation rule on: the attitude's uncertainty widened
+/// about the saturated axis, so the next stance corrects the heading the clipped rotation took with it)
+/// the track scores well under its score with the rule off (0.060 m against 0.118 m, PyShoe's best
+/// 0.094 m), and its heading drift against Vicon shrinks; on an unclipped trial the rule finds no ceiling
+/// and changes nothing.
+#[test]
+fn a_saturated_gyro_widens_the_attitude_and_heading_holds() {
+    let trial = pyshoe_gz("2017-11-27-11-13-10");
+    let on = default_track(&trial.recording);
+    let off = track(
+        &trial.recording,
+        None,
+        &TrackOptions {
+            gyr_saturation: None,
+            ..TrackOptions::default()
+        },
+        &mut Silent,
+    )
+    .unwrap();
+    let (s_on, s_off) = (
+        score(&on.position_m, &trial.vicon_m),
+        score(&off.position_m, &trial.vicon_m),
+    );
+    println!(
+        "2017-11-27-11-13-10: ARMSE {:.4} m with the saturation rule, {:.4} m without (least squares {:.4} / {:.4} m)",
+        s_on.armse_m, s_off.armse_m, s_on.armse_least_squares_m, s_off.armse_least_squares_m
+    );
+    assert!(s_off.armse_m > 0.1, "{}", s_off.armse_m);
+    assert!(s_on.armse_m < 0.6 * s_off.armse_m, "{}", s_on.armse_m);
+    assert!(
+        s_on.armse_m < 0.094,
+        "under PyShoe's per-trial best: {}",
+        s_on.armse_m
+    );
+    let d = TrackOptions::default().gyr_saturation.unwrap();
+    let gyr = trial.recording.gyr().unwrap();
+    let c = d.for_gyro(gyr).expect("x clips").ceiling;
+    assert!(
+        c.level_rad_s[0][0] > 9.0 && c.level_rad_s[0][0] < 9.6,
+        "{c:?}"
+    );
+    let quiet = pyshoe_gz("2017-11-22-11-27-30");
+    assert_eq!(d.for_gyro(quiet.recording.gyr().unwrap()), None);
+}
+
 /// The same walk with a 30 s wait before and after (the foot's own still samples played back and forth,
 /// `trials::with_wait`; 80 s of standing for 24 s of walking): the threshold and the footfalls are the
 /// walk's, and the walk's part of the track still scores within 1.5 x PyShoe's best (0.029 m). Counting
@@ -282,7 +328,8 @@ fn xio_options(format: Format) -> TrackOptions {
 
 /// x-io's published end-point errors (3-D, `gait_tracking.py` prints the norm of the last position):
 /// 82 mm (short walk), 421 mm (long walk). With the gyro read as x-io's format declares (point samples) the
-/// loops close better than read as interval means (the filter's fallback): 29 / 50 mm against 48 / 136 mm.
+/// loops close better than read as interval means (the filter's fallback): 29 / 50 mm against 48 / 136 mm, with
+/// the saturation rule off; with the defaults (the rule on: the long walk's gait peaks count as a ceiling) 29 / 31 mm.
 #[test]
 fn xio_ngimu_loops_close() {
     assert_eq!(Format::XioNgimu.gyro_stamp(), Some(GyroStamp::Instant));
@@ -291,13 +338,27 @@ fn xio_ngimu_loops_close() {
         let o = xio_options(Format::XioNgimu);
         let t = track(&rec, None, &o, &mut Silent).unwrap();
         let end = t.position_m.last().unwrap() - t.position_m[0];
-        let means = track(&rec, None, &TrackOptions::default(), &mut Silent).unwrap();
-        let means_end = means.summary.end_to_start_m;
+        // The stamp compared alone: the saturation rule takes the long walk's -383 deg/s gait peaks (4
+        // strides within 5 %) for a ceiling, and its widened attitude closes both readings' loops
+        // (31 / 32 mm).
+        let no_sat = |o: TrackOptions| TrackOptions {
+            gyr_saturation: None,
+            ..o
+        };
+        let point = track(&rec, None, &no_sat(o), &mut Silent).unwrap();
+        let means = track(&rec, None, &no_sat(TrackOptions::default()), &mut Silent).unwrap();
+        let (point_end, means_end) = (point.summary.end_to_start_m, means.summary.end_to_start_m);
         println!(
-            "{name}: gyro as point samples (declared) end point {:.3} m, as interval means {means_end:.3} m",
+            "{name}: gyro as point samples (declared) end point {point_end:.3} m, as interval means {means_end:.3} m \
+             (saturation rule off); with the defaults {:.3} m",
             end.norm()
         );
-        assert!(end.norm() < 0.7 * means_end, "{name}: {} m", end.norm());
+        assert!(point_end < 0.7 * means_end, "{name}: {point_end} m");
+        assert!(
+            end.norm() < 0.06 && end.norm() < 0.75 * xio_m,
+            "{name}: {} m",
+            end.norm()
+        );
         // Without the level-floor resets: zero-velocity updates alone leave a false climb.
         let free = track(
             &rec,

@@ -7,6 +7,7 @@ pub mod drift_budget;
 pub mod drift_elimination;
 pub mod error_state;
 pub mod ground_truth;
+pub mod gyro_saturation;
 pub mod level_floor;
 pub mod mag_heading;
 pub mod magnetic_north;

@@ -9,6 +9,7 @@ use crate::math::quadrature::Rule;
 use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdChoice};
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::drift_elimination::{HdeCounts, HdeOptions};
+pub use crate::navigation::gyro_saturation::GyrSaturationOptions;
 use crate::navigation::level_floor::LevelFloorOptions;
 use crate::navigation::mag_heading::MagCounts;
 use crate::navigation::magnetic_north::MagneticNorth;
@@ -124,6 +125,10 @@ pub struct TrackOptions {
     /// Level-floor height resets at stances (`level_floor.rs`, foot-mounted walking indoors); `None`: off.
     #[serde(default)]
     pub level_floor: Option<LevelFloorOptions>,
+    /// A saturated gyro (`gyro_saturation`): where the recording's gyro sits on a ceiling it hits stride
+    /// after stride, the filter widens the attitude's uncertainty about that axis; `None`: off.
+    #[serde(default = "saturation_by_default")]
+    pub gyr_saturation: Option<GyrSaturationOptions>,
     /// Thesis pipeline: quadrature of 3.5 and the form of the rotation.
     pub quadrature: Rule,
     pub rotation: RotationForm,
@@ -134,6 +139,16 @@ pub struct TrackOptions {
 
 fn smooth_by_default() -> bool {
     true
+}
+
+/// On, with the leave-one-session-out choice over the PyShoe trials (`benches/position_cv.rs`): a side
+/// hit by 4 runs within 5 % of its extreme is a ceiling, and the rate it did not read spreads by 1 rad/s.
+fn saturation_by_default() -> Option<GyrSaturationOptions> {
+    Some(GyrSaturationOptions {
+        band: 0.05,
+        min_runs: 4,
+        sigma_rad_s: 1.0,
+    })
 }
 
 impl Default for TrackOptions {
@@ -174,6 +189,7 @@ impl Default for TrackOptions {
             magnetometer: None,
             drift_elimination: None,
             level_floor: Some(LevelFloorOptions::default()),
+            gyr_saturation: saturation_by_default(),
             quadrature: Rule::Trapezoid,
             rotation: RotationForm::SmallAngle,
             // 1 mg and 0.01 deg/s: what a good six-position / still-bias calibration leaves.
@@ -471,7 +487,8 @@ pub fn track(
     let (position_m, velocity_mps, heading, north, hde, height_resets, smoothed) = match opts.method
     {
         TrackMethod::Zupt => {
-            let eo = opts.eskf();
+            let mut eo = opts.eskf();
+            eo.gyr_saturation = opts.gyr_saturation.and_then(|s| s.for_gyro(gyr));
             let mut cancelled = false;
             let mut report = |k: usize| {
                 let ok = progress.report(k as f64 / n as f64, "zero-velocity-aided filter");

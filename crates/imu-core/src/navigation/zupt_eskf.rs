@@ -24,6 +24,7 @@ use crate::navigation::error_state::{
     phi_left_rows, rows, transpose15, HRow, History, StepRecord, UpdateRecord, BA, BG, M3, MAX_M,
     P, TH, V,
 };
+use crate::navigation::gyro_saturation::GyrSaturation;
 use crate::navigation::level_floor::{LevelFloor, LevelFloorOptions};
 pub use crate::navigation::mag_heading::MagReference;
 use crate::navigation::mag_heading::{self, MagCounts, MagGate, StanceField, Verdict};
@@ -145,6 +146,10 @@ pub struct EskfOptions {
     /// dominant directions).
     #[serde(default)]
     pub drift_elimination: Option<HdeOptions>,
+    /// Saturated gyro samples (`gyro_saturation`): extra attitude uncertainty about each saturated axis.
+    /// `None`: off.
+    #[serde(default)]
+    pub gyr_saturation: Option<GyrSaturation>,
 }
 
 fn interval_mean() -> GyroStamp {
@@ -172,6 +177,7 @@ impl Default for EskfOptions {
             coning: false,
             gyro_stamp: GyroStamp::IntervalMean,
             drift_elimination: None,
+            gyr_saturation: None,
         }
     }
 }
@@ -331,6 +337,20 @@ impl ZuptEskf {
         // P <- Phi P Phi^T + Q dt, with Phi P Phi^T = (Phi (Phi P)^T)^T, symmetric.
         let noise = self.opts.noise;
         propagate_cov(&mut self.p, &self.last_r, &self.last_fs, dt_s, &noise);
+        if let Some(sat) = self.opts.gyr_saturation {
+            // The rotation a saturated axis did not read, R e_ax (sigma dt), in the world-frame attitude
+            // error: a rank-one addition to P's attitude block per saturated axis.
+            for (ax, on) in sat.ceiling.saturated(gyr_rad_s).into_iter().enumerate() {
+                if on {
+                    let u = r.column(ax) * (sat.sigma_rad_s * dt_s);
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            self.p[(TH + i, TH + j)] += u[i] * u[j];
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Kalman update for a measurement with sparse rows `h` of H: innovation y = H dx + n,

@@ -1,0 +1,139 @@
+//! Where a gyro saturates, and what that does to the attitude's uncertainty (issue 19). A saturated
+//! sample reads the ceiling while the true rate lies beyond it: the attitude step misses an unknown
+//! rotation about that body axis. Not in the thesis (its board's +-2000 deg/s range is never reached).
+//!
+//! The ceiling is found from the recording (`GyrCeiling::detect`), without a level read off one sensor:
+//! per axis and sign, the samples within a band of that side's extreme, kept only where that side reaches
+//! it again and again (a saturated axis piles stride after stride at one level; a genuine peak is
+//! reached once).
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Per axis, the rates at or beyond which a sample counts as saturated: `[negative side, positive
+/// side]`, rad/s (magnitudes; `f64::INFINITY` where that side never saturates).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GyrCeiling {
+    pub level_rad_s: [[f64; 2]; 3],
+}
+
+impl GyrCeiling {
+    /// The ceiling of a recording's gyro: per axis and sign, `band` (a fraction) below that side's
+    /// extreme, where at least `min_runs` separate runs of samples reach that band; `None` when no side
+    /// does.
+    pub fn detect(gyr_rad_s: &[Vector3<f64>], band: f64, min_runs: usize) -> Option<GyrCeiling> {
+        let mut level_rad_s = [[f64::INFINITY; 2]; 3];
+        let mut any = false;
+        for (ax, levels) in level_rad_s.iter_mut().enumerate() {
+            for (side, sign) in [-1.0, 1.0].into_iter().enumerate() {
+                let m = gyr_rad_s
+                    .iter()
+                    .map(|w| sign * w[ax])
+                    .filter(|v| v.is_finite())
+                    .fold(0.0, f64::max);
+                if m <= 0.0 {
+                    continue;
+                }
+                let at = m * (1.0 - band);
+                let mut runs = 0;
+                let mut on = false;
+                for w in gyr_rad_s {
+                    let now = sign * w[ax] >= at;
+                    if now && !on {
+                        runs += 1;
+                    }
+                    on = now;
+                }
+                if runs >= min_runs {
+                    levels[side] = at;
+                    any = true;
+                }
+            }
+        }
+        any.then_some(GyrCeiling { level_rad_s })
+    }
+
+    /// The body axes on which `gyr_rad_s` sits at or beyond the ceiling.
+    pub fn saturated(&self, gyr_rad_s: &Vector3<f64>) -> [bool; 3] {
+        let l = &self.level_rad_s;
+        [0, 1, 2].map(|ax| gyr_rad_s[ax] <= -l[ax][0] || gyr_rad_s[ax] >= l[ax][1])
+    }
+}
+
+/// How a track finds and treats a saturated gyro (`TrackOptions::gyr_saturation`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GyrSaturationOptions {
+    /// How far below a side's extreme a sample still counts as on the ceiling (a fraction): a calibrated
+    /// output's plateau spreads by its cross-axis terms times the other axes' rates (PyShoe's
+    /// 2017-11-27 x axis: 9.37-9.60 rad/s, 2.4 %).
+    pub band: f64,
+    /// Separate runs on the ceiling before a side counts as saturated (strides that hit it).
+    pub min_runs: usize,
+    /// Spread of the rate a saturated sample did not read, rad/s (`GyrSaturation::sigma_rad_s`).
+    pub sigma_rad_s: f64,
+}
+
+impl GyrSaturationOptions {
+    /// The filter's treatment for this recording's gyro; `None` when no side saturates.
+    pub fn for_gyro(&self, gyr_rad_s: &[Vector3<f64>]) -> Option<GyrSaturation> {
+        GyrCeiling::detect(gyr_rad_s, self.band, self.min_runs).map(|ceiling| GyrSaturation {
+            ceiling,
+            sigma_rad_s: self.sigma_rad_s,
+        })
+    }
+}
+
+/// How the filter treats saturated samples: an extra attitude uncertainty of `sigma_rad_s` (the spread
+/// of the unread rate beyond the ceiling) times the step, about each saturated body axis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GyrSaturation {
+    pub ceiling: GyrCeiling,
+    /// Spread of the rate a saturated sample did not read, rad/s.
+    pub sigma_rad_s: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Strides of a gyro axis: each a half-sine of peak `peak_k` (rad/s), 40 samples long, between
+    /// 20 still samples; read through a sensor clipping at `clip` rad/s.
+    fn strides(peaks: &[f64], clip: f64) -> Vec<Vector3<f64>> {
+        let mut g = Vec::new();
+        for &p in peaks {
+            g.extend(std::iter::repeat_n(Vector3::zeros(), 20));
+            for i in 0..40 {
+                let w = (p * (std::f64::consts::PI * i as f64 / 40.0).sin()).clamp(-clip, clip);
+                g.push(Vector3::new(0.3 * w, -w, 0.0));
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn a_ceiling_hit_stride_after_stride_is_found_and_a_genuine_peak_is_not() {
+        // Peaks 8-14 rad/s through a sensor that clips at 9.1: every stride above 9.1 sits on it.
+        let peaks: Vec<f64> = (0..12).map(|k| 8.0 + 0.5 * k as f64).collect();
+        let c = GyrCeiling::detect(&strides(&peaks, 9.1), 0.05, 4).expect("a ceiling");
+        // The y axis reads -w: its negative side is at the ceiling, 5 % under 9.1.
+        assert!((c.level_rad_s[1][0] - 0.95 * 9.1).abs() < 1e-9, "{:?}", c);
+        assert!(c.level_rad_s[1][1].is_infinite());
+        // x reads 0.3 w: its top, 2.73 rad/s, is hit by every clipped stride as well.
+        assert!((c.level_rad_s[0][1] - 0.95 * 0.3 * 9.1).abs() < 1e-9);
+        assert!(c.level_rad_s[2].iter().all(|l| l.is_infinite()));
+        assert_eq!(
+            c.saturated(&Vector3::new(0.0, -9.1, 0.0)),
+            [false, true, false]
+        );
+        assert_eq!(
+            c.saturated(&Vector3::new(0.0, -8.0, 0.0)),
+            [false, false, false]
+        );
+        // The same strides read by a sensor that does not clip: peaks 8-13.5 rad/s spread by 0.5 rad/s,
+        // so only the largest lies within 5 % of the extreme: no ceiling.
+        assert_eq!(GyrCeiling::detect(&strides(&peaks, 100.0), 0.05, 4), None);
+        // Too few strides on the ceiling (3 of them above 9.1) for 4 runs.
+        let few: Vec<f64> = vec![6.0, 7.0, 8.0, 9.5, 10.0, 11.0];
+        assert_eq!(GyrCeiling::detect(&strides(&few, 9.1), 0.05, 4), None);
+    }
+}
