@@ -46,6 +46,13 @@ pub fn gyro_stamp(board: &str) -> Option<GyroStamp> {
     core_provenance::source_gyro_stamp(board)
 }
 
+/// The gyro full scale data from `board` is known to read to, rad/s (`imu_core::io::provenance::
+/// source_gyro_full_scale_rad_s`): the simulated board's, an imported file's format's; `None` where the
+/// source does not say (the track's ceiling rule then decides).
+pub fn gyro_full_scale_rad_s(board: &str) -> Option<f64> {
+    core_provenance::source_gyro_full_scale_rad_s(board)
+}
+
 /// A firmware board as its config frame identifies it: firmware version, sensors that answered and the
 /// AK8963's fuse-ROM sensitivity adjustments (ASA, different from chip to chip); named by the core
 /// (`imu_core::io::provenance::firmware_board`).

@@ -157,7 +157,9 @@ pub fn track_job(
     }
     options.drift_elimination = choices.hold_heading.then(HdeOptions::default);
     options.magnetometer = choices.magnetometer;
-    let options = options.declared_by(crate::provenance::gyro_stamp(choices.board));
+    let options = options
+        .declared_by(crate::provenance::gyro_stamp(choices.board))
+        .with_full_scale(crate::provenance::gyro_full_scale_rad_s(choices.board));
     Ok(Job::Track {
         recording: RecordingData::from(rec),
         calibration,

@@ -12,7 +12,7 @@ use clap::Args as ClapArgs;
 use imu_core::calibration::calibration_file::from_json;
 use imu_core::io::gyro_stamp::GyroStamp;
 use imu_core::io::import::import_any;
-use imu_core::io::provenance::declared_gyro_stamp_reason;
+use imu_core::io::provenance::{declared_gyro_full_scale_rad_s, declared_gyro_stamp_reason};
 use imu_core::math::quadrature::Rule;
 use imu_core::navigation::level_floor::LevelFloorOptions;
 use imu_core::navigation::position::{track, track_csv, TrackMethod, TrackOptions};
@@ -164,7 +164,9 @@ pub fn run(args: Args) -> Result<(), String> {
             "the source does not say (no declaration: the filter's fallback)",
         ),
     };
-    let opts = opts.declared_by(declared.map(|(s, _)| s));
+    let opts = opts
+        .declared_by(declared.map(|(s, _)| s))
+        .with_full_scale(declared_gyro_full_scale_rad_s(imported.format, &bytes));
     let cal = match &args.cal {
         Some(p) => {
             let text = std::fs::read_to_string(p)

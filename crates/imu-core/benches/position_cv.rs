@@ -20,6 +20,7 @@ mod heading;
 mod trials;
 
 use imu_core::io::gyro_stamp::GyroStamp;
+use imu_core::io::import::Format;
 use imu_core::navigation::adaptive_threshold::AdaptiveThresholdOptions;
 use imu_core::navigation::position::{track, GyrSaturationOptions, TrackOptions};
 use imu_core::navigation::pyshoe_score::{score, PyShoeScore, ALIGN_DIST_M, FALLBACK_INDEX};
@@ -573,7 +574,9 @@ fn main() {
     }
     // x-io's closed loops with the code defaults, the gyro read as x-io's formats declare (point samples,
     // as `imu-lab track` and the page read them), and with heuristic drift elimination added.
-    let xio_defaults = TrackOptions::default().declared_by(Some(GyroStamp::Instant));
+    let xio_defaults = TrackOptions::default()
+        .declared_by(Some(GyroStamp::Instant))
+        .with_full_scale(Format::XioNgimu.gyro_full_scale_rad_s());
     for (name, xio_m) in trials::XIO_LOOPS {
         let rec = trials::xio_walk(name).expect("x-io fixture");
         let t = track(&rec, None, &xio_defaults, &mut Silent).expect("a track");

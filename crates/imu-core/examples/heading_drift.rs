@@ -373,7 +373,8 @@ fn main() -> Result<(), String> {
         o
     } else {
         o.declared_by(Some(imu_core::io::gyro_stamp::GyroStamp::Instant))
-    };
+    }
+    .with_full_scale(imu_core::io::import::Format::XioNgimu.gyro_full_scale_rad_s());
     xio(&xo)
 }
 

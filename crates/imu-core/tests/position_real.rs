@@ -102,13 +102,31 @@ fn a_saturated_gyro_widens_the_attitude_and_heading_holds() {
     );
     let d = TrackOptions::default().gyr_saturation.unwrap();
     let gyr = trial.recording.gyr().unwrap();
-    let c = d.for_gyro(gyr).expect("x clips").ceiling;
+    let c = d
+        .for_gyro(gyr, Format::PyShoe.gyro_full_scale_rad_s())
+        .expect("x clips")
+        .ceiling;
     assert!(
         c.level_rad_s[0][0] > 9.0 && c.level_rad_s[0][0] < 9.6,
         "{c:?}"
     );
+    // The summary says what it found: the x axis's negative side, with its samples.
+    let rep = on.summary.gyr_saturation.as_ref().expect("reported");
+    assert_eq!(rep.sides.len(), 1, "{rep:?}");
+    let side = rep.sides[0];
+    assert!(
+        side.axis == 0 && side.negative && side.samples >= 16,
+        "{side:?}"
+    );
+    assert!(
+        on.summary.to_string().contains("x <= -9."),
+        "{}",
+        on.summary
+    );
+    assert_eq!(off.summary.gyr_saturation, None);
     let quiet = pyshoe_gz("2017-11-22-11-27-30");
-    assert_eq!(d.for_gyro(quiet.recording.gyr().unwrap()), None);
+    assert_eq!(d.for_gyro(quiet.recording.gyr().unwrap(), None), None);
+    assert_eq!(default_track(&quiet.recording).summary.gyr_saturation, None);
 }
 
 /// The same walk with a 30 s wait before and after (the foot's own still samples played back and forth,
@@ -323,13 +341,17 @@ fn cal_inertial(name: &str) -> imu_core::Recording {
 /// The track defaults with the gyro sample convention x-io's format declares (`Format::gyro_stamp`: point
 /// samples), as a caller that knows the file's format runs them.
 fn xio_options(format: Format) -> TrackOptions {
-    TrackOptions::default().declared_by(format.gyro_stamp())
+    TrackOptions::default()
+        .declared_by(format.gyro_stamp())
+        .with_full_scale(format.gyro_full_scale_rad_s())
 }
 
 /// x-io's published end-point errors (3-D, `gait_tracking.py` prints the norm of the last position):
 /// 82 mm (short walk), 421 mm (long walk). With the gyro read as x-io's format declares (point samples) the
-/// loops close better than read as interval means (the filter's fallback): 29 / 50 mm against 48 / 136 mm, with
-/// the saturation rule off; with the defaults (the rule on: the long walk's gait peaks count as a ceiling) 29 / 31 mm.
+/// loops close better than read as interval means (the filter's fallback): 29 / 50 mm against 48 / 136 mm.
+/// Their format declares the NGIMU's +-2000 deg/s, which the walks never near, so the saturation rule finds
+/// no ceiling (undeclared, its recurrence test would take the long walk's -383 deg/s gait peaks, 4 strides
+/// within 5 %, for one).
 #[test]
 fn xio_ngimu_loops_close() {
     assert_eq!(Format::XioNgimu.gyro_stamp(), Some(GyroStamp::Instant));
@@ -338,9 +360,8 @@ fn xio_ngimu_loops_close() {
         let o = xio_options(Format::XioNgimu);
         let t = track(&rec, None, &o, &mut Silent).unwrap();
         let end = t.position_m.last().unwrap() - t.position_m[0];
-        // The stamp compared alone: the saturation rule takes the long walk's -383 deg/s gait peaks (4
-        // strides within 5 %) for a ceiling, and its widened attitude closes both readings' loops
-        // (31 / 32 mm).
+        // The stamp compared alone, the saturation rule off (undeclared, as interval means read without a
+        // full scale, it would find the long walk's gait peaks a ceiling).
         let no_sat = |o: TrackOptions| TrackOptions {
             gyr_saturation: None,
             ..o
@@ -354,10 +375,13 @@ fn xio_ngimu_loops_close() {
             end.norm()
         );
         assert!(point_end < 0.7 * means_end, "{name}: {point_end} m");
+        assert_eq!(
+            t.summary.gyr_saturation, None,
+            "{name}: no ceiling under 2000 deg/s"
+        );
         assert!(
-            end.norm() < 0.06 && end.norm() < 0.75 * xio_m,
-            "{name}: {} m",
-            end.norm()
+            (end.norm() - point_end).abs() < 1e-12,
+            "{name}: the defaults are the stamp's"
         );
         // Without the level-floor resets: zero-velocity updates alone leave a false climb.
         let free = track(

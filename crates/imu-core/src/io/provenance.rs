@@ -156,6 +156,30 @@ pub fn source_gyro_stamp(source: &str) -> Option<GyroStamp> {
     source_gyro_stamp_reason(source).map(|(s, _)| s)
 }
 
+/// The gyro full scale data from `source` is known to read to, rad/s: the simulated board models its
+/// MPU-9250 at the widest range (+-2000 deg/s) and never clips; a firmware board's range is in its config
+/// frame, not its name, so `None` (unknown: `navigation::gyro_saturation`'s ceiling rule decides); an
+/// imported file by its format (`Format::gyro_full_scale_rad_s`).
+pub fn source_gyro_full_scale_rad_s(source: &str) -> Option<f64> {
+    let s = source.trim();
+    if s.starts_with(SIMULATED_BOARD) {
+        return Some(2000f64.to_radians());
+    }
+    TOOL_FORMATS
+        .into_iter()
+        .find(|f| s == file_source(*f))
+        .and_then(Format::gyro_full_scale_rad_s)
+}
+
+/// The gyro full scale a file of `format` with contents `bytes` declares, rad/s: its format's, except for
+/// imu-lab's own CSV, whose `# source:` line names its source (`source_gyro_full_scale_rad_s`).
+pub fn declared_gyro_full_scale_rad_s(format: Format, bytes: &[u8]) -> Option<f64> {
+    match format {
+        Format::Canonical => stated_source(bytes).and_then(|s| source_gyro_full_scale_rad_s(&s)),
+        other => other.gyro_full_scale_rad_s(),
+    }
+}
+
 /// The gyro sample convention a file of `format` with contents `bytes` declares, with the reason: its
 /// format's (`Format::gyro_stamp_reason`), except for imu-lab's own CSV, whose `# source:` line says which
 /// source it holds (`source_gyro_stamp_reason`; none: `None`).
@@ -177,6 +201,36 @@ pub fn declared_gyro_stamp(format: Format, bytes: &[u8]) -> Option<GyroStamp> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_source_declares_its_gyro_full_scale_or_none() {
+        let dps2000 = Some(2000f64.to_radians());
+        assert_eq!(
+            source_gyro_full_scale_rad_s("simulated board (ideal sensors)"),
+            dps2000
+        );
+        assert_eq!(source_gyro_full_scale_rad_s("x-io NGIMU file"), dps2000);
+        assert_eq!(
+            source_gyro_full_scale_rad_s("x-io CalInertialAndMag file"),
+            dps2000
+        );
+        // The firmware board's range is in its config frame, PyShoe's IMU came in several ranges.
+        assert_eq!(source_gyro_full_scale_rad_s(FIRMWARE_BOARD), None);
+        assert_eq!(source_gyro_full_scale_rad_s("PyShoe trial file"), None);
+        let csv = b"# source: simulated board (thesis's sensor errors, 6.3)\nt_s,acc_x\n";
+        assert_eq!(
+            declared_gyro_full_scale_rad_s(Format::Canonical, csv),
+            dps2000
+        );
+        assert_eq!(
+            declared_gyro_full_scale_rad_s(Format::Canonical, b"t_s,acc_x\n"),
+            None
+        );
+        assert_eq!(
+            declared_gyro_full_scale_rad_s(Format::XioNgimu, b""),
+            dps2000
+        );
+    }
 
     #[test]
     fn each_source_declares_its_convention() {

@@ -2,10 +2,15 @@
 //! sample reads the ceiling while the true rate lies beyond it: the attitude step misses an unknown
 //! rotation about that body axis. Not in the thesis (its board's +-2000 deg/s range is never reached).
 //!
-//! The ceiling is found from the recording (`GyrCeiling::detect`), without a level read off one sensor:
+//! Where the recording's source declares its gyro's full scale (`io::provenance::
+//! declared_gyro_full_scale_rad_s`), a side is on its ceiling where the rate comes within a band of it
+//! (`GyrCeiling::at_full_scale`). Where it does not (PyShoe's trials, a firmware board known by name only),
+//! the ceiling is found from the recording (`GyrCeiling::detect`), without a level read off one sensor:
 //! per axis and sign, the samples within a band of that side's extreme, kept only where that side reaches
 //! it again and again (a saturated axis piles stride after stride at one level; a genuine peak is
-//! reached once).
+//! reached once, though a very regular gait or a constant turn can pass the test too: hence a declared
+//! full scale comes first). The band, the runs and the spread are the leave-one-session-out choice of
+//! `benches/position_cv.rs`.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -53,10 +58,108 @@ impl GyrCeiling {
         any.then_some(GyrCeiling { level_rad_s })
     }
 
+    /// The ceiling of a gyro whose full scale is known: each side that reaches within `band` of
+    /// `full_scale_rad_s`; `None` when none does (or the full scale is not a positive number).
+    pub fn at_full_scale(
+        gyr_rad_s: &[Vector3<f64>],
+        full_scale_rad_s: f64,
+        band: f64,
+    ) -> Option<GyrCeiling> {
+        if !(full_scale_rad_s.is_finite() && full_scale_rad_s > 0.0) {
+            return None;
+        }
+        let at = full_scale_rad_s * (1.0 - band);
+        let mut level_rad_s = [[f64::INFINITY; 2]; 3];
+        let mut any = false;
+        for (ax, levels) in level_rad_s.iter_mut().enumerate() {
+            for (side, sign) in [-1.0, 1.0].into_iter().enumerate() {
+                if gyr_rad_s.iter().any(|w| sign * w[ax] >= at) {
+                    levels[side] = at;
+                    any = true;
+                }
+            }
+        }
+        any.then_some(GyrCeiling { level_rad_s })
+    }
+
     /// The body axes on which `gyr_rad_s` sits at or beyond the ceiling.
     pub fn saturated(&self, gyr_rad_s: &Vector3<f64>) -> [bool; 3] {
         let l = &self.level_rad_s;
         [0, 1, 2].map(|ax| gyr_rad_s[ax] <= -l[ax][0] || gyr_rad_s[ax] >= l[ax][1])
+    }
+}
+
+/// One side of a gyro axis found on a ceiling, for the track summary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SaturatedSide {
+    /// 0, 1, 2: x, y, z (body).
+    pub axis: usize,
+    /// The negative side (the rate at or below -level).
+    pub negative: bool,
+    /// Where the ceiling starts, rad/s (a magnitude).
+    pub level_rad_s: f64,
+    /// Samples on it.
+    pub samples: usize,
+}
+
+/// What the track found of a saturated gyro: each side on a ceiling and its samples.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SaturationReport {
+    pub sides: Vec<SaturatedSide>,
+}
+
+impl SaturationReport {
+    /// The sides of `ceiling` with their samples in `gyr_rad_s`.
+    pub fn of(ceiling: &GyrCeiling, gyr_rad_s: &[Vector3<f64>]) -> SaturationReport {
+        let mut sides = Vec::new();
+        for ax in 0..3 {
+            for (side, negative) in [(0, true), (1, false)] {
+                let level_rad_s = ceiling.level_rad_s[ax][side];
+                if level_rad_s.is_finite() {
+                    let samples = gyr_rad_s
+                        .iter()
+                        .filter(|w| {
+                            if negative {
+                                w[ax] <= -level_rad_s
+                            } else {
+                                w[ax] >= level_rad_s
+                            }
+                        })
+                        .count();
+                    sides.push(SaturatedSide {
+                        axis: ax,
+                        negative,
+                        level_rad_s,
+                        samples,
+                    });
+                }
+            }
+        }
+        SaturationReport { sides }
+    }
+}
+
+impl std::fmt::Display for SaturationReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "gyro on a ceiling it hits stride after stride (")?;
+        for (i, s) in self.sides.iter().enumerate() {
+            let (axis, cmp) = (
+                ["x", "y", "z"][s.axis.min(2)],
+                if s.negative { "<= -" } else { ">= " },
+            );
+            if i > 0 {
+                write!(f, ", ")?;
+            }
+            write!(
+                f,
+                "{axis} {cmp}{:.2} rad/s: {} samples",
+                s.level_rad_s, s.samples
+            )?;
+        }
+        write!(
+            f,
+            "): its attitude was held less certain there, so the next stance corrects the heading the unread rotation took"
+        )
     }
 }
 
@@ -74,9 +177,19 @@ pub struct GyrSaturationOptions {
 }
 
 impl GyrSaturationOptions {
-    /// The filter's treatment for this recording's gyro; `None` when no side saturates.
-    pub fn for_gyro(&self, gyr_rad_s: &[Vector3<f64>]) -> Option<GyrSaturation> {
-        GyrCeiling::detect(gyr_rad_s, self.band, self.min_runs).map(|ceiling| GyrSaturation {
+    /// The filter's treatment for this recording's gyro; `None` when no side saturates. With the
+    /// source's declared `full_scale_rad_s` a side is on its ceiling where it reaches within `band` of
+    /// it (`GyrCeiling::at_full_scale`), else where the ceiling rule finds one (`GyrCeiling::detect`).
+    pub fn for_gyro(
+        &self,
+        gyr_rad_s: &[Vector3<f64>],
+        full_scale_rad_s: Option<f64>,
+    ) -> Option<GyrSaturation> {
+        match full_scale_rad_s {
+            Some(fs) => GyrCeiling::at_full_scale(gyr_rad_s, fs, self.band),
+            None => GyrCeiling::detect(gyr_rad_s, self.band, self.min_runs),
+        }
+        .map(|ceiling| GyrSaturation {
             ceiling,
             sigma_rad_s: self.sigma_rad_s,
         })
@@ -132,6 +245,18 @@ mod tests {
         // The same strides read by a sensor that does not clip: peaks 8-13.5 rad/s spread by 0.5 rad/s,
         // so only the largest lies within 5 % of the extreme: no ceiling.
         assert_eq!(GyrCeiling::detect(&strides(&peaks, 100.0), 0.05, 4), None);
+        // A source that declares its full scale: the clipped strides reach it; the unclipped ones, read by
+        // a sensor of +-34.9 rad/s, never come near.
+        let at = GyrCeiling::at_full_scale(&strides(&peaks, 9.1), 9.1, 0.05).expect("declared");
+        assert!((at.level_rad_s[1][0] - 0.95 * 9.1).abs() < 1e-9);
+        assert!(
+            at.level_rad_s[0][1].is_infinite(),
+            "x reads 0.3 w: far under 9.1"
+        );
+        assert_eq!(
+            GyrCeiling::at_full_scale(&strides(&peaks, 100.0), 34.9, 0.05),
+            None
+        );
         // Too few strides on the ceiling (3 of them above 9.1) for 4 runs.
         let few: Vec<f64> = vec![6.0, 7.0, 8.0, 9.5, 10.0, 11.0];
         assert_eq!(GyrCeiling::detect(&strides(&few, 9.1), 0.05, 4), None);

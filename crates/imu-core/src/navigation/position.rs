@@ -9,7 +9,7 @@ use crate::math::quadrature::Rule;
 use crate::navigation::adaptive_threshold::{AdaptiveThresholdOptions, ThresholdChoice};
 use crate::navigation::drift_budget::{drift_budget, DriftBudget, DriftInputs};
 use crate::navigation::drift_elimination::{HdeCounts, HdeOptions};
-pub use crate::navigation::gyro_saturation::GyrSaturationOptions;
+pub use crate::navigation::gyro_saturation::{GyrSaturationOptions, SaturationReport};
 use crate::navigation::level_floor::LevelFloorOptions;
 use crate::navigation::mag_heading::MagCounts;
 use crate::navigation::magnetic_north::MagneticNorth;
@@ -129,6 +129,11 @@ pub struct TrackOptions {
     /// after stride, the filter widens the attitude's uncertainty about that axis; `None`: off.
     #[serde(default = "saturation_by_default")]
     pub gyr_saturation: Option<GyrSaturationOptions>,
+    /// The gyro full scale the recording's source declares, rad/s (`with_full_scale`): a ceiling is then
+    /// only where the rate reaches it (within `GyrSaturationOptions::band`); `None`: not declared, the
+    /// ceiling rule of `gyro_saturation` decides from the recording.
+    #[serde(default)]
+    pub gyro_full_scale_rad_s: Option<f64>,
     /// Thesis pipeline: quadrature of 3.5 and the form of the rotation.
     pub quadrature: Rule,
     pub rotation: RotationForm,
@@ -190,6 +195,7 @@ impl Default for TrackOptions {
             drift_elimination: None,
             level_floor: Some(LevelFloorOptions::default()),
             gyr_saturation: saturation_by_default(),
+            gyro_full_scale_rad_s: None,
             quadrature: Rule::Trapezoid,
             rotation: RotationForm::SmallAngle,
             // 1 mg and 0.01 deg/s: what a good six-position / still-bias calibration leaves.
@@ -229,6 +235,15 @@ impl TrackOptions {
     pub fn declared_by(self, stamp: Option<GyroStamp>) -> Self {
         TrackOptions {
             gyro_stamp: self.gyro_stamp.or(stamp),
+            ..self
+        }
+    }
+
+    /// These options with the gyro full scale the recording's source declares
+    /// (`io::provenance::declared_gyro_full_scale_rad_s`), unless one is already set.
+    pub fn with_full_scale(self, full_scale_rad_s: Option<f64>) -> Self {
+        TrackOptions {
+            gyro_full_scale_rad_s: self.gyro_full_scale_rad_s.or(full_scale_rad_s),
             ..self
         }
     }
@@ -368,6 +383,9 @@ pub struct TrackSummary {
     /// Time until 1 m off without aiding, from the recording's own still-period noise and the assumed
     /// residual biases.
     pub drift_budget: DriftBudget,
+    /// A saturated gyro the filter allowed for (`gyro_saturation`; `None`: none found, or the rule off).
+    #[serde(default)]
+    pub gyr_saturation: Option<SaturationReport>,
 }
 
 impl TrackSummary {
@@ -412,6 +430,9 @@ impl std::fmt::Display for TrackSummary {
         }
         if let Some(n) = self.north {
             write!(f, "; {}", n.sentence())?;
+        }
+        if let Some(s) = &self.gyr_saturation {
+            write!(f, "; {s}")?;
         }
         Ok(())
     }
@@ -484,11 +505,17 @@ pub fn track(
         Some(b) => b,
     };
     let mag = if use_mag { rec.mag.as_deref() } else { None };
+    let mut saturation = None;
     let (position_m, velocity_mps, heading, north, hde, height_resets, smoothed) = match opts.method
     {
         TrackMethod::Zupt => {
             let mut eo = opts.eskf();
-            eo.gyr_saturation = opts.gyr_saturation.and_then(|s| s.for_gyro(gyr));
+            eo.gyr_saturation = opts
+                .gyr_saturation
+                .and_then(|s| s.for_gyro(gyr, opts.gyro_full_scale_rad_s));
+            saturation = eo
+                .gyr_saturation
+                .map(|s| SaturationReport::of(&s.ceiling, gyr));
             let mut cancelled = false;
             let mut report = |k: usize| {
                 let ok = progress.report(k as f64 / n as f64, "zero-velocity-aided filter");
@@ -579,6 +606,7 @@ pub fn track(
         drift_elimination: hde,
         height_resets,
         drift_budget: drift_budget(&inputs, 1.0),
+        gyr_saturation: saturation,
     };
     Ok(Track {
         t_s: rec.t_s.clone(),

@@ -70,6 +70,18 @@ impl Format {
         self.gyro_stamp_reason().map(|(s, _)| s)
     }
 
+    /// The gyro's full scale this format's sensor is known to read to, rad/s (`navigation::gyro_saturation`
+    /// then takes a ceiling only near it); `None` where the format does not fix its sensor or range (imu-lab's
+    /// own CSV says it by its `# source:` line: `io::provenance::declared_gyro_full_scale_rad_s`; PyShoe's
+    /// IMU was bought in several ranges; the calibration loggers carry whatever sensor).
+    pub fn gyro_full_scale_rad_s(self) -> Option<f64> {
+        match self {
+            // x-io's NGIMU and x-IMU: +-2000 deg/s.
+            Format::XioNgimu | Format::XioCalInertialAndMag => Some(2000f64.to_radians()),
+            _ => None,
+        }
+    }
+
     /// `gyro_stamp` and its one-line reason.
     pub fn gyro_stamp_reason(self) -> Option<(GyroStamp, &'static str)> {
         match self {
