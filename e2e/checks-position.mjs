@@ -8,6 +8,7 @@
 
 import { openPage, fitsPhone } from './harness.mjs';
 import fs from 'node:fs';
+import zlib from 'node:zlib';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -299,6 +300,23 @@ export async function runPositionChecks(h) {
     assert(!/NaN/.test(summary), `a NaN summary is shown: ${summary}`);
     assert(pageErrors.length === errorsBefore, `page errors: ${pageErrors.slice(errorsBefore).join('; ')}`);
     return text.slice(0, 160);
+  });
+  await check('Position 14: a PyShoe trial whose gyro clips (x at about -9.6 rad/s): the summary names the ceiling, and the track scores under PyShoe\'s own best on it', async () => {
+    const { TMP } = h;
+    // The fixture is stored gzip-compressed; the page imports the CSV a user would have.
+    const gz = path.join(here, '..', 'tests', 'fixtures', 'pyshoe-vicon', '2017-11-27-11-13-10.csv.gz');
+    const file = path.join(TMP, '2017-11-27-11-13-10.csv');
+    fs.writeFileSync(file, zlib.gunzipSync(fs.readFileSync(gz)));
+    await importWalk(file, '2017-11-27-11-13-10.csv');
+    const line = await trackLine();
+    const m = line.match(/gyro on a ceiling it hits stride after stride \(x <= -(9\.\d+) rad\/s: (\d+) samples\)/);
+    assert(m && Number(m[2]) >= 16, line);
+    await waitFor(async () => (await page.locator('#position-truth').count()) > 0, 10000, 'the truth line');
+    const truth = await page.locator('#position-truth').innerText();
+    const armse = Number((truth.match(/PyShoe's ARMSE[^)]*\) ([0-9.]+) m/) || [])[1]);
+    // PyShoe's per-trial best on this trial is 0.094 m (trials.json); without the rule ours is 0.118 m.
+    assert(armse > 0 && armse < 0.094, `ARMSE ${armse} m: ${truth}`);
+    return `ceiling x <= -${m[1]} rad/s (${m[2]} samples); PyShoe ARMSE ${armse} m (PyShoe's best 0.094 m)`;
   });
   await page.close();
 }

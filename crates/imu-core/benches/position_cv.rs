@@ -162,7 +162,12 @@ fn median(v: &mut [f64]) -> f64 {
 /// no win, loops worse, so it stays off and out of the default grid.
 /// A saturated gyro (`gyro_saturation`): off, or the attitude's uncertainty widened on the ceiling by
 /// 0.5, 1 or 3 rad/s (a ceiling hit by 8 runs within 3 % of the extreme), or by 1 rad/s where 4 runs
-/// within 5 % suffice.
+/// within 5 % suffice. Measured (240 candidates, issue 19): every held-out session chooses it on; out of
+/// sample median 1.06, worst 2.13 (off: 1.07 / 2.13), least squares 0.0274 m (the same), |drift| 5.4
+/// deg/min (6.5), after the wait 1.11 / 2.31 (1.18 / 2.60); 2017-11-27-11-13-10 1.30 -> 0.72,
+/// 2017-12-15-17-59-19 1.04 -> 0.86, 2017-11-27-11-12-18 1.24 -> 1.05; 2017-11-22-11-28-39 1.71 -> 1.82
+/// (its fold's zero-velocity sigma changed; no ceiling there). The choice on all 16, the default: 1 rad/s,
+/// 4 runs within 5 %.
 fn saturation_grid() -> Vec<Option<GyrSaturationOptions>> {
     let s = |band, min_runs, sigma_rad_s| {
         Some(GyrSaturationOptions {

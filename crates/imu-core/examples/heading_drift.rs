@@ -8,6 +8,9 @@
 //! random walk, `BG0=` initial gyro-bias sigma (rad/s), `DT=1` a constant step (the mean) instead of `t_s`, `BREST=1` the initial gyro bias from the first still run (worse: median |drift| 6.88 -> 17.9 deg/min, ratio 1.51 / 5.54, because the standing walkers' still runs read 0.001-0.012 rad/s where the hand-held trials' truly still ones read under 0.0006; `ZARU=0.01` gives 2.27 / 4.94; keeping the default bias covariance with that mean gives 1.39 / 5.16 and x-io's loops 94 / 123 mm; the vertical axis's mean alone 1.55 / 5.50; only the hand-held trials' and x-io's first still runs scatter at the gyro's noise, 0.006-0.02 rad/s a sample, the standing walkers' 0.015-0.14), `MAG=1` (x-io: magnetometer heading updates),
 //! `ZLY=1` zero-velocity updates leave yaw alone (`zupt_leaves_yaw`; `ZLY=2` the vertical
 //! gyro bias too), `SMOOTH=0` forward filter only, `HDE=1` heuristic drift elimination (`drift_elimination`), `ACCDELAY=d` the accelerometer read d samples after the gyro (PyShoe trials; stride length against Vicon's is printed), `CONING=1` the two-sample coning term (`coning`), `GSCALE=x,y,z` / `ASCALE=x,y,z` the gyro's / accelerometer's samples scaled per axis (issue 19: 1.02 on the gyro's y lengthens the strides to 0.985 of Vicon's, median 1.05, worst 2.21; on its x or z it ruins heading, 1.7-1.9; 1.02 on every accelerometer axis gives 0.993 and 1.00 / 2.37 but would read 10.0 m/s^2 at rest, and the rest reading is g to 0.2 %; 1.02 on the accelerometer's x alone, the axis the rest reading leaves untested, gives 0.983 and 1.01 / 2.31, but the hand-carried 2018-02-09-11-19-39 goes 0.84 -> 1.89: `examples/stride_length`; `CLIPFIX=1` repairs the gyro where it clips (`unclip`: PyShoe's y axis flattens at about -9.1 rad/s on 7 of the 16 trials, 9-96 samples each): 2017-11-22-11-22-03 1.14 -> 1.08, 2017-11-27-11-13-10 1.25 -> 1.12, 2017-12-15-17-59-19 1.04 -> 1.00, 2017-11-27-11-11-24 0.77 -> 0.76, the rest unchanged, median 1.07 and worst 2.13 unchanged; not in the track because its level rule (7.5 rad/s) is read off this sensor, and a level-free rule (flat above 4 rad/s for 15 ms) also takes 220-400 real samples per unclipped trial; `CLIPFIX=2` a level-free ceiling rule instead (`ceiling_runs`: per axis and sign, the samples within `CEIL_BAND` (0.03) of the recording's extreme, where that side has at least `CEIL_RUNS` (8) such runs: a saturated axis piles stride after stride at one level), repaired the same way: it touches 4 of the 16 trials and no unclipped one, 2017-11-22-11-22-03 1.14 -> 1.10, 2017-11-27-11-12-18 1.08 -> 1.03, 2017-12-15-17-59-19 1.04 -> 0.97, 2017-12-15-18-01-18 0.99 -> 1.01, median 1.06, worst 2.13 (band 0.02-0.05, 4-8 runs: 1.06-1.07 / 2.13); the x axis of 2017-11-27 hits about -9.6 rad/s in 1-4 sample runs, and a parabola through their shoulders reads less than the plateau, so a short clip cannot be repaired from its neighbours; not kept: the median barely moves),
+//! `SAT=sigma_rad_s` the saturated-gyro rule's spread (`gyro_saturation`, on by default: `SAT=0` turns it
+//! off; `SAT_BAND`, `SAT_RUNS` its ceiling test; in sample, off against on: median |drift| 6.88 against
+//! 5.50 deg/min, forward only 6.54 against 3.76; 2017-11-27-11-13-10 1.25 -> 0.64),
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time and against the distance walked for every trial.
 
@@ -116,10 +119,12 @@ fn options() -> TrackOptions {
         });
     }
     if let Some(s) = env_f("SAT") {
-        // SAT=sigma_rad_s (0: off), SAT_BAND=fraction, SAT_RUNS=count (`GyrSaturationOptions`).
+        // SAT=sigma_rad_s (0: off), SAT_BAND=fraction, SAT_RUNS=count (`GyrSaturationOptions`; the
+        // track's defaults where not given).
+        let d = TrackOptions::default().gyr_saturation;
         o.gyr_saturation = (s > 0.0).then(|| GyrSaturationOptions {
-            band: env_f("SAT_BAND").unwrap_or(0.03),
-            min_runs: env_f("SAT_RUNS").unwrap_or(8.0) as usize,
+            band: env_f("SAT_BAND").unwrap_or(d.map_or(0.05, |d| d.band)),
+            min_runs: env_f("SAT_RUNS").map_or(d.map_or(4, |d| d.min_runs), |r| r as usize),
             sigma_rad_s: s,
         });
     }

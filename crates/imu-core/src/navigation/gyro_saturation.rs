@@ -15,6 +15,11 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
+/// The narrowest full scale of a MEMS gyro, rad/s (+-125 deg/s, the BMI160's smallest range; an
+/// MPU-9250's is 250 deg/s): no side whose extreme stays under it can be a ceiling (a hand-moved board's
+/// repeated pushes, a constant turn or the noise of a still one).
+pub const NARROWEST_FULL_SCALE_RAD_S: f64 = 125.0 * std::f64::consts::PI / 180.0;
+
 /// Per axis, the rates at or beyond which a sample counts as saturated: `[negative side, positive
 /// side]`, rad/s (magnitudes; `f64::INFINITY` where that side never saturates).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -24,8 +29,8 @@ pub struct GyrCeiling {
 
 impl GyrCeiling {
     /// The ceiling of a recording's gyro: per axis and sign, `band` (a fraction) below that side's
-    /// extreme, where at least `min_runs` separate runs of samples reach that band; `None` when no side
-    /// does.
+    /// extreme, where at least `min_runs` separate runs of samples reach that band and the extreme is
+    /// at least `NARROWEST_FULL_SCALE_RAD_S`; `None` when no side does.
     pub fn detect(gyr_rad_s: &[Vector3<f64>], band: f64, min_runs: usize) -> Option<GyrCeiling> {
         let mut level_rad_s = [[f64::INFINITY; 2]; 3];
         let mut any = false;
@@ -36,7 +41,7 @@ impl GyrCeiling {
                     .map(|w| sign * w[ax])
                     .filter(|v| v.is_finite())
                     .fold(0.0, f64::max);
-                if m <= 0.0 {
+                if m < NARROWEST_FULL_SCALE_RAD_S {
                     continue;
                 }
                 let at = m * (1.0 - band);
@@ -257,6 +262,12 @@ mod tests {
             GyrCeiling::at_full_scale(&strides(&peaks, 100.0), 34.9, 0.05),
             None
         );
+        // Strides that all peak at 1.5 rad/s (a hand's repeated pushes): under any gyro's full scale.
+        assert_eq!(
+            GyrCeiling::detect(&strides(&[1.5; 8], 100.0), 0.05, 4),
+            None
+        );
+        assert!(GyrCeiling::detect(&strides(&[2.5; 8], 100.0), 0.05, 4).is_some());
         // Too few strides on the ceiling (3 of them above 9.1) for 4 runs.
         let few: Vec<f64> = vec![6.0, 7.0, 8.0, 9.5, 10.0, 11.0];
         assert_eq!(GyrCeiling::detect(&strides(&few, 9.1), 0.05, 4), None);
