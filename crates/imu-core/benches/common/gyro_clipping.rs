@@ -27,41 +27,34 @@ pub fn clipped_runs(gyr: &[nalgebra::Vector3<f64>]) -> Vec<(usize, usize, usize)
     runs
 }
 
-/// A ceiling an axis hits again and again: per axis and sign, the samples within `band` (a fraction) of
-/// that side's extreme over the recording, as runs (axis, first, last inclusive), kept only where that side
-/// has at least `min_runs` of them (a saturated sensor piles stride after stride at one level; a genuine
-/// peak is reached once).
+/// The samples on a ceiling the axis hits again and again (the track's own rule,
+/// `GyrCeiling::detect`: per axis and sign, within `band` of that side's extreme where that side has at
+/// least `min_runs` such runs), as runs (axis, first, last inclusive).
 pub fn ceiling_runs(
     gyr: &[nalgebra::Vector3<f64>],
     band: f64,
     min_runs: usize,
 ) -> Vec<(usize, usize, usize)> {
-    let mut out = Vec::new();
+    let Some(c) = imu_core::navigation::gyro_saturation::GyrCeiling::detect(gyr, band, min_runs)
+    else {
+        return Vec::new();
+    };
+    let mut runs = Vec::new();
     for ax in 0..3 {
-        for sign in [1.0, -1.0] {
-            let m = gyr.iter().map(|w| sign * w[ax]).fold(f64::MIN, f64::max);
-            if m <= 0.0 {
-                continue;
-            }
-            let on = |k: usize| sign * gyr[k][ax] >= m * (1.0 - band);
-            let mut runs = Vec::new();
-            let mut i = 0;
-            while i < gyr.len() {
-                if !on(i) {
-                    i += 1;
-                    continue;
+        let mut start = None;
+        for (k, w) in gyr.iter().enumerate() {
+            match (c.saturated(w)[ax], start) {
+                (true, None) => start = Some(k),
+                (false, Some(i)) => {
+                    runs.push((ax, i, k - 1));
+                    start = None;
                 }
-                let mut j = i;
-                while j + 1 < gyr.len() && on(j + 1) {
-                    j += 1;
-                }
-                runs.push((ax, i, j));
-                i = j + 1;
-            }
-            if runs.len() >= min_runs {
-                out.extend(runs);
+                _ => {}
             }
         }
+        if let Some(i) = start {
+            runs.push((ax, i, gyr.len() - 1));
+        }
     }
-    out
+    runs
 }

@@ -126,6 +126,25 @@ pub fn stated_source(bytes: &[u8]) -> Option<String> {
         .filter(|s| !s.is_empty())
 }
 
+/// The tool format whose files are named `source` (`file_source`), if any.
+fn tool_format(source: &str) -> Option<Format> {
+    TOOL_FORMATS.into_iter().find(|f| source == file_source(*f))
+}
+
+/// What a file of `format` with contents `bytes` declares: `by_format` of its format, except for imu-lab's
+/// own CSV, whose `# source:` line names its source (`by_source` of it; no line: `None`).
+fn declared<T>(
+    format: Format,
+    bytes: &[u8],
+    by_source: impl Fn(&str) -> Option<T>,
+    by_format: impl Fn(Format) -> Option<T>,
+) -> Option<T> {
+    match format {
+        Format::Canonical => stated_source(bytes).and_then(|s| by_source(&s)),
+        other => by_format(other),
+    }
+}
+
 /// The gyro sample convention of data from `source` (a board name or a `file_source` name), with the
 /// physical reason; `None` when the source is unknown or declares nothing.
 pub fn source_gyro_stamp_reason(source: &str) -> Option<(GyroStamp, &'static str)> {
@@ -145,10 +164,7 @@ pub fn source_gyro_stamp_reason(source: &str) -> Option<(GyroStamp, &'static str
              is a lag, not an average over the interval)",
         ));
     }
-    TOOL_FORMATS
-        .into_iter()
-        .find(|f| s == file_source(*f))
-        .and_then(Format::gyro_stamp_reason)
+    tool_format(s).and_then(Format::gyro_stamp_reason)
 }
 
 /// `source_gyro_stamp_reason` without the reason.
@@ -165,19 +181,18 @@ pub fn source_gyro_full_scale_rad_s(source: &str) -> Option<f64> {
     if s.starts_with(SIMULATED_BOARD) {
         return Some(2000f64.to_radians());
     }
-    TOOL_FORMATS
-        .into_iter()
-        .find(|f| s == file_source(*f))
-        .and_then(Format::gyro_full_scale_rad_s)
+    tool_format(s).and_then(Format::gyro_full_scale_rad_s)
 }
 
 /// The gyro full scale a file of `format` with contents `bytes` declares, rad/s: its format's, except for
 /// imu-lab's own CSV, whose `# source:` line names its source (`source_gyro_full_scale_rad_s`).
 pub fn declared_gyro_full_scale_rad_s(format: Format, bytes: &[u8]) -> Option<f64> {
-    match format {
-        Format::Canonical => stated_source(bytes).and_then(|s| source_gyro_full_scale_rad_s(&s)),
-        other => other.gyro_full_scale_rad_s(),
-    }
+    declared(
+        format,
+        bytes,
+        source_gyro_full_scale_rad_s,
+        Format::gyro_full_scale_rad_s,
+    )
 }
 
 /// The gyro sample convention a file of `format` with contents `bytes` declares, with the reason: its
@@ -187,10 +202,12 @@ pub fn declared_gyro_stamp_reason(
     format: Format,
     bytes: &[u8],
 ) -> Option<(GyroStamp, &'static str)> {
-    match format {
-        Format::Canonical => stated_source(bytes).and_then(|s| source_gyro_stamp_reason(&s)),
-        other => other.gyro_stamp_reason(),
-    }
+    declared(
+        format,
+        bytes,
+        source_gyro_stamp_reason,
+        Format::gyro_stamp_reason,
+    )
 }
 
 /// `declared_gyro_stamp_reason` without the reason.

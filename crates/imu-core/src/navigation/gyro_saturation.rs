@@ -20,6 +20,14 @@ use serde::{Deserialize, Serialize};
 /// repeated pushes, a constant turn or the noise of a still one).
 pub const NARROWEST_FULL_SCALE_RAD_S: f64 = 125.0 * std::f64::consts::PI / 180.0;
 
+/// The sign of each side of an axis, in the order of `GyrCeiling::level_rad_s`: negative, positive.
+const SIDES: [f64; 2] = [-1.0, 1.0];
+
+/// Whether `w` reads at or beyond `level_rad_s` (a magnitude) on `side` of axis `ax`.
+fn reaches(w: &Vector3<f64>, ax: usize, side: usize, level_rad_s: f64) -> bool {
+    SIDES[side] * w[ax] >= level_rad_s
+}
+
 /// Per axis, the rates at or beyond which a sample counts as saturated: `[negative side, positive
 /// side]`, rad/s (magnitudes; `f64::INFINITY` where that side never saturates).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -28,39 +36,46 @@ pub struct GyrCeiling {
 }
 
 impl GyrCeiling {
-    /// The ceiling of a recording's gyro: per axis and sign, `band` (a fraction) below that side's
-    /// extreme, where at least `min_runs` separate runs of samples reach that band and the extreme is
-    /// at least `NARROWEST_FULL_SCALE_RAD_S`; `None` when no side does.
-    pub fn detect(gyr_rad_s: &[Vector3<f64>], band: f64, min_runs: usize) -> Option<GyrCeiling> {
+    /// The ceiling with `level_of(axis, side)` on each side that has one; `None` when no side does.
+    fn from_sides(level_of: impl Fn(usize, usize) -> Option<f64>) -> Option<GyrCeiling> {
         let mut level_rad_s = [[f64::INFINITY; 2]; 3];
         let mut any = false;
         for (ax, levels) in level_rad_s.iter_mut().enumerate() {
-            for (side, sign) in [-1.0, 1.0].into_iter().enumerate() {
-                let m = gyr_rad_s
-                    .iter()
-                    .map(|w| sign * w[ax])
-                    .filter(|v| v.is_finite())
-                    .fold(0.0, f64::max);
-                if m < NARROWEST_FULL_SCALE_RAD_S {
-                    continue;
-                }
-                let at = m * (1.0 - band);
-                let mut runs = 0;
-                let mut on = false;
-                for w in gyr_rad_s {
-                    let now = sign * w[ax] >= at;
-                    if now && !on {
-                        runs += 1;
-                    }
-                    on = now;
-                }
-                if runs >= min_runs {
-                    levels[side] = at;
+            for (side, level) in levels.iter_mut().enumerate() {
+                if let Some(l) = level_of(ax, side) {
+                    *level = l;
                     any = true;
                 }
             }
         }
         any.then_some(GyrCeiling { level_rad_s })
+    }
+
+    /// The ceiling of a recording's gyro: per axis and sign, `band` (a fraction) below that side's
+    /// extreme, where at least `min_runs` separate runs of samples reach that band and the extreme is
+    /// at least `NARROWEST_FULL_SCALE_RAD_S`; `None` when no side does.
+    pub fn detect(gyr_rad_s: &[Vector3<f64>], band: f64, min_runs: usize) -> Option<GyrCeiling> {
+        GyrCeiling::from_sides(|ax, side| {
+            let m = gyr_rad_s
+                .iter()
+                .map(|w| SIDES[side] * w[ax])
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max);
+            if m < NARROWEST_FULL_SCALE_RAD_S {
+                return None;
+            }
+            let at = m * (1.0 - band);
+            let mut runs = 0;
+            let mut on = false;
+            for w in gyr_rad_s {
+                let now = reaches(w, ax, side, at);
+                if now && !on {
+                    runs += 1;
+                }
+                on = now;
+            }
+            (runs >= min_runs).then_some(at)
+        })
     }
 
     /// The ceiling of a gyro whose full scale is known: each side that reaches within `band` of
@@ -74,23 +89,18 @@ impl GyrCeiling {
             return None;
         }
         let at = full_scale_rad_s * (1.0 - band);
-        let mut level_rad_s = [[f64::INFINITY; 2]; 3];
-        let mut any = false;
-        for (ax, levels) in level_rad_s.iter_mut().enumerate() {
-            for (side, sign) in [-1.0, 1.0].into_iter().enumerate() {
-                if gyr_rad_s.iter().any(|w| sign * w[ax] >= at) {
-                    levels[side] = at;
-                    any = true;
-                }
-            }
-        }
-        any.then_some(GyrCeiling { level_rad_s })
+        GyrCeiling::from_sides(|ax, side| {
+            gyr_rad_s
+                .iter()
+                .any(|w| reaches(w, ax, side, at))
+                .then_some(at)
+        })
     }
 
     /// The body axes on which `gyr_rad_s` sits at or beyond the ceiling.
     pub fn saturated(&self, gyr_rad_s: &Vector3<f64>) -> [bool; 3] {
         let l = &self.level_rad_s;
-        [0, 1, 2].map(|ax| gyr_rad_s[ax] <= -l[ax][0] || gyr_rad_s[ax] >= l[ax][1])
+        [0, 1, 2].map(|ax| (0..2).any(|side| reaches(gyr_rad_s, ax, side, l[ax][side])))
     }
 }
 
@@ -118,24 +128,17 @@ impl SaturationReport {
     pub fn of(ceiling: &GyrCeiling, gyr_rad_s: &[Vector3<f64>]) -> SaturationReport {
         let mut sides = Vec::new();
         for ax in 0..3 {
-            for (side, negative) in [(0, true), (1, false)] {
+            for side in 0..2 {
                 let level_rad_s = ceiling.level_rad_s[ax][side];
                 if level_rad_s.is_finite() {
-                    let samples = gyr_rad_s
-                        .iter()
-                        .filter(|w| {
-                            if negative {
-                                w[ax] <= -level_rad_s
-                            } else {
-                                w[ax] >= level_rad_s
-                            }
-                        })
-                        .count();
                     sides.push(SaturatedSide {
                         axis: ax,
-                        negative,
+                        negative: side == 0,
                         level_rad_s,
-                        samples,
+                        samples: gyr_rad_s
+                            .iter()
+                            .filter(|w| reaches(w, ax, side, level_rad_s))
+                            .count(),
                     });
                 }
             }
