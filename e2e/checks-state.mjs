@@ -113,8 +113,8 @@ export async function runStateChecks(h) {
     await page.click('#tab-position');
     const raw = await compute();
     rawGap = raw.gap;
-    // x-io's point samples read as such (the file's declared gyro convention): 29 mm; as interval means 48 mm.
-    assert(Math.abs(raw.gap - 0.029) <= 0.0015, `raw end gap ${raw.gap} m (README: 29 mm as declared, 48 mm as interval means)`);
+    // x-io's point samples read as such (the file's declared gyro convention): 21 mm; as interval means 40 mm.
+    assert(Math.abs(raw.gap - 0.021) <= 0.0015, `raw end gap ${raw.gap} m (README: 21 mm as declared, 40 mm as interval means)`);
     assert(/data raw/.test(raw.computed), raw.computed);
     // Import the simulated-board calibration and select it.
     const file = path.join(TMP, 'sim-desk.json');

@@ -468,8 +468,8 @@ mod tests {
     }
 
     /// The Position screen's track reads the gyro samples as the recording's source declares them: x-io's
-    /// short walk, imported ("x-io NGIMU file"), as point samples ends 29 mm from its start (the bench's and
-    /// `imu-lab track`'s figure), 48 mm as interval means (a source that does not say); a PyShoe trial's
+    /// short walk, imported ("x-io NGIMU file"), as point samples ends 21 mm from its start (the bench's and
+    /// `imu-lab track`'s figure), 40 mm as interval means (a source that does not say); a PyShoe trial's
     /// track is what it was, its declaration being the fallback; the simulated board's job says interval
     /// means, the firmware board's point samples.
     #[test]
@@ -492,8 +492,8 @@ mod tests {
         let job = track_job(&walk, None, &TrackChoices::zupt("my phone")).unwrap();
         assert_eq!(stamp(&job), None);
         let untold = gap(job);
-        assert!((declared - 0.0287).abs() < 0.001, "declared: {declared} m");
-        assert!((untold - 0.0479).abs() < 0.001, "untold: {untold} m");
+        assert!((declared - 0.0205).abs() < 0.001, "declared: {declared} m");
+        assert!((untold - 0.0396).abs() < 0.001, "untold: {untold} m");
 
         let (trial, board) = fixture("pyshoe-vicon/2017-11-22-11-48-35.csv");
         let job = track_job(&trial, None, &TrackChoices::zupt(&board)).unwrap();
@@ -580,7 +580,7 @@ mod tests {
         let free = run(false);
         assert!(!free.summary.contains("building-axis"), "{}", free.summary);
         // The walk is one straight corridor: held to its axis, the path strays less from its best straight
-        // line (this fit: 0.137 m RMS free, as the README says, 0.128 m held).
+        // line (0.138 m RMS free, as the README says).
         let (h, f) = (
             lateral_rms_m(&held.position_m),
             lateral_rms_m(&free.position_m),

@@ -61,9 +61,10 @@ fn a_converted_xio_walk_keeps_its_source_and_is_tracked_as_the_original() {
     assert_eq!(source_line(&csv).as_deref(), Some("x-io NGIMU file"));
     let (end_original, gyro_original) = track(&original, "track-original.csv");
     let (end_converted, gyro_converted) = track(&converted, "track-converted.csv");
-    // The original's end point, 0.0287 m from the start (0.048 m when the copy's gyro was read as interval
-    // means); the copy's values are rounded to 10 significant digits, which moves it by far less than 1 um.
-    assert!((end_original - 0.0287).abs() < 5e-4, "{end_original}");
+    // The original's end point, 0.0205 m from the start (0.0287 m before the rolling foot's pivot lever,
+    // 0.048 m when the copy's gyro was read as interval means); the copy's values are rounded to 10
+    // significant digits, which moves it by far less than 1 um.
+    assert!((end_original - 0.0205).abs() < 5e-4, "{end_original}");
     assert!(
         (end_converted - end_original).abs() < 1e-5,
         "{end_converted} vs {end_original}"

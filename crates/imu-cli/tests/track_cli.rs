@@ -252,8 +252,8 @@ fn stances_and_threshold_are_printed_and_can_be_overridden() {
 }
 
 /// The gyro samples are read as the recording's source declares them (issue 19): x-io's NGIMU point
-/// samples close the short walk to 29 mm (`benches/position.rs`, `examples/gyro_stamp`), read as interval
-/// means (the filter's fallback, and what `--gyro-stamp interval-mean` asks for) it ends 48 mm off. The
+/// samples close the short walk to 21 mm (`benches/position.rs`, `examples/gyro_stamp`), read as interval
+/// means (the filter's fallback, and what `--gyro-stamp interval-mean` asks for) it ends 40 mm off. The
 /// same samples in imu-lab's own CSV take the convention of the source its `# source:` line names, not of
 /// the format: x-io's or the firmware board's point samples, the simulated board's Eq. 6.1 interval means,
 /// and no line declares nothing.
@@ -267,14 +267,14 @@ fn the_gyro_samples_are_read_as_the_source_declares() {
     let walk = fixture("xio-gait/short_walk.csv");
     let (declared, stdout) = run(&walk, &[], "declared.csv");
     println!("{stdout}");
-    assert!((declared - 0.0287).abs() < 0.001, "{declared} m: {stdout}");
+    assert!((declared - 0.0205).abs() < 0.001, "{declared} m: {stdout}");
     assert!(
         stdout.contains("gyro samples read as point samples")
             && stdout.contains("the source declares them so (x-io's IMUs"),
         "{stdout}"
     );
     let (means, stdout) = run(&walk, &["--gyro-stamp", "interval-mean"], "means.csv");
-    assert!((means - 0.0479).abs() < 0.001, "{means} m: {stdout}");
+    assert!((means - 0.0396).abs() < 0.001, "{means} m: {stdout}");
     assert!(
         stdout.contains("read as interval means") && stdout.contains("--gyro-stamp (override)"),
         "{stdout}"

@@ -57,6 +57,8 @@ struct Candidate {
     coning: bool,
     /// A saturated gyro's treatment (`TrackOptions::gyr_saturation`); `None`: off.
     gyr_saturation: Option<GyrSaturationOptions>,
+    /// Lever from a rolling foot's pivot to the IMU (`EskfNoise::pivot_lever_m`), m; 0: off.
+    pivot_lever_m: f64,
 }
 
 impl Candidate {
@@ -82,6 +84,7 @@ impl Candidate {
             noise: imu_core::navigation::zupt_eskf::EskfNoise {
                 zero_velocity_mps: self.zero_velocity_mps,
                 acc_mps2_per_sqrt_hz: self.acc_noise,
+                pivot_lever_m: self.pivot_lever_m,
                 ..d.noise
             },
             ..d
@@ -89,7 +92,7 @@ impl Candidate {
     }
     fn label(&self) -> String {
         format!(
-            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}, ZUPT yaw {}, coning {}, saturation {}",
+            "q {:.2}, margin {:.2}, window {:.1} s, motion {:.1}, min still {:.2} s, min gap {:.2} s, zv {:.3} m/s, acc {:.3}, align {}, bias_g0 {}, yaw hold {}, ZUPT yaw {}, coning {}, saturation {}, pivot {:.2} m",
             self.quantile,
             self.margin_decades,
             self.window_s,
@@ -113,7 +116,8 @@ impl Candidate {
                 g.sigma_rad_s,
                 g.min_runs,
                 g.band * 100.0
-            ))
+            )),
+            self.pivot_lever_m
         )
     }
 }
@@ -204,6 +208,14 @@ fn heading_grid() -> Vec<(bool, bool, bool, Option<GyrSaturationOptions>)> {
         .collect()
 }
 
+/// A rolling foot's pivot-to-IMU lever (`EskfNoise::pivot_lever_m`), m: off, or up to a foot's reach
+/// from its heel or ball to an instep-mounted IMU (about 0.1 m; a foot is about 0.26 m long). Measured
+/// (720 candidates, issue 19): out of sample median 1.03, worst 2.12 (without: 1.06 / 2.13), least squares
+/// 0.0261 m (0.0274), |drift| 5.4 deg/min (the same), after the wait 1.11 / 2.42 (1.11 / 2.31); every fold
+/// chose 5 cm but the held-out 2017-12-15 (off); the choice on all 16, the default: 5 cm. x-io's loops
+/// then end 21 / 86 mm (29 / 50).
+const PIVOT_LEVERS_M: [f64; 3] = [0.0, 0.05, 0.1];
+
 /// The wait before and after each walk in its second run, s: long enough that the still windows
 /// outnumber the walk's (the trials are 19-77 s long).
 const WAIT_S: f64 = 20.0;
@@ -239,8 +251,12 @@ fn main() {
                         // choice on all 16 (0.5 rad/s) takes x-io's loops to 51 / 167 mm (48 / 136):
                         // not kept, off.
                         let yaw_rate_hold_rad_s = None;
-                        for (zupt_leaves_yaw, zupt_leaves_yaw_bias, coning, gyr_saturation) in
-                            heading_grid()
+                        for (
+                            (zupt_leaves_yaw, zupt_leaves_yaw_bias, coning, gyr_saturation),
+                            pivot_lever_m,
+                        ) in heading_grid()
+                            .into_iter()
+                            .flat_map(|h| PIVOT_LEVERS_M.map(|r| (h, r)))
                         {
                             grid.push(Candidate {
                                 quantile,
@@ -258,6 +274,7 @@ fn main() {
                                 zupt_leaves_yaw_bias,
                                 coning,
                                 gyr_saturation,
+                                pivot_lever_m,
                             });
                         }
                     }
@@ -541,6 +558,7 @@ fn main() {
         zupt_leaves_yaw_bias: d.zupt_leaves_yaw_bias,
         coning: d.coning,
         gyr_saturation: d.gyr_saturation,
+        pivot_lever_m: d.noise.pivot_lever_m,
     };
     println!(
         "choice on all 16: {}; the code's defaults: {} ({})",

@@ -11,6 +11,14 @@
 //! `SAT=sigma_rad_s` the saturated-gyro rule's spread (`gyro_saturation`, on by default: `SAT=0` turns it
 //! off; `SAT_BAND`, `SAT_RUNS` its ceiling test; in sample, off against on: median |drift| 6.88 against
 //! 5.50 deg/min, forward only 6.54 against 3.76; 2017-11-27-11-13-10 1.25 -> 0.64),
+//! `PIVOT=m` a rolling foot's pivot lever (`EskfNoise::pivot_lever_m`, 0.05 m by default; in sample 0: median
+//! 1.05, worst 2.13, strides 0.973 of Vicon's; 0.05: 1.00 / 2.12, 0.976; 0.1: 0.98 / 2.09; 0.2: 0.96 / 2.03, 0.981,
+//! but x-io's long loop then ends 0.169 m off, 0.050 m at 0; the variance along w x r's own axes, zero along w,
+//! instead: 0.98-0.96 / 2.08-2.13 and the long loop 0.19-0.38 m),
+//! `ACCDELAY=d` again (issue 19, in sample): 0.5 and 1 sample lengthen the strides to 0.979 / 0.987 and take
+//! the median to 0.95 / 0.97, but the slow and hand-carried trials go 2017-11-22-11-27-30 1.13 -> 1.53 / 1.86,
+//! 2018-02-09-11-19-39 0.84 -> 1.15 / 2.16 (least squares too: 0.027 -> 0.047 m) and the worst to 3.65 / 5.27;
+//! the gyro advanced instead scores alike: a lag that helps fast strides and hurts slow ones is no lag.
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time and against the distance walked for every trial.
 
@@ -130,6 +138,9 @@ fn options() -> TrackOptions {
     }
     if let Some(b) = env_f("SMOOTH") {
         o.smooth = b > 0.0;
+    }
+    if let Some(r) = env_f("PIVOT") {
+        o.noise.pivot_lever_m = r;
     }
     o
 }

@@ -177,7 +177,7 @@ fn a_wait_before_and_after_a_walk_changes_nothing() {
 /// samples averaged, as a sensor's own low-pass filter would before a slower output; picking every second
 /// sample instead aliases the heel strike and scores 1.3 x worse), scores within 15 % of the walk as
 /// recorded (PyShoe's alignment takes out the heading the turn gives the track) and finds the same
-/// footfalls; so does the walk with one sample in seven lost (the rest keep their times: steps of 10 ms
+/// footfalls; so does the walk with one sample in seven lost (within 20 %) (the rest keep their times: steps of 10 ms
 /// among the recorded 4.1-5.8 ms ones, as a dropped USB frame leaves them; `t_s` is used throughout).
 #[test]
 fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
@@ -187,7 +187,7 @@ fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
     let o = TrackOptions::default();
     let plain = track(r, None, &o, &mut Silent).unwrap();
     let base = score(&plain.position_m, &trial.vicon_m).armse_m;
-    let alike = |what: &str, rec: &imu_core::Recording, vicon: &[Vector3<f64>]| {
+    let alike = |what: &str, rec: &imu_core::Recording, vicon: &[Vector3<f64>], within: f64| {
         let t = track(rec, None, &o, &mut Silent).unwrap();
         let s = score(&t.position_m, vicon).armse_m;
         println!(
@@ -196,7 +196,7 @@ fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
             plain.footfalls.len()
         );
         assert!(
-            (s - base).abs() <= 0.15 * base,
+            (s - base).abs() <= within * base,
             "{what}: ARMSE {s} m, {base} m as recorded"
         );
         assert_eq!(
@@ -217,7 +217,7 @@ fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
 
     let turn = nalgebra::Rotation3::from_euler_angles(0.7, -2.1, 1.2);
     let turned = with(r.t_s.clone(), &|v| v.iter().map(|x| turn * x).collect());
-    alike("turned", &turned, &trial.vicon_m);
+    alike("turned", &turned, &trial.vicon_m, 0.15);
 
     let pairs = r.len() / 2;
     let mean_of_pairs = |v: &[Vector3<f64>]| {
@@ -230,15 +230,19 @@ fn a_walk_scores_alike_mounted_any_way_and_at_half_the_rate() {
         "100 Hz",
         &with(t_half.collect(), &mean_of_pairs),
         &mean_of_pairs(&trial.vicon_m),
+        0.15,
     );
 
     let kept: Vec<usize> = (0..r.len()).filter(|k| k % 7 != 3).collect();
     let pick = |v: &[Vector3<f64>]| kept.iter().map(|&k| v[k]).collect::<Vec<_>>();
     let t_kept = kept.iter().map(|&k| r.t_s[k]).collect();
+    // Within 20 %: the rolling foot's pivot lever (`EskfNoise::pivot_lever_m`) takes the walk as recorded
+    // from 0.0307 to 0.0277 m and the one with lost samples only from 0.0335 to 0.0326 m.
     alike(
         "one sample in seven lost",
         &with(t_kept, &pick),
         &pick(&trial.vicon_m),
+        0.2,
     );
 }
 

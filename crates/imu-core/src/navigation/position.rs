@@ -175,9 +175,12 @@ impl Default for TrackOptions {
             // per sample at 200 Hz; its zero-velocity sigma is 10 mm/s, the other value in the grid): the
             // leave-one-session-out choice over the PyShoe trials, each also run with a 20 s wait before
             // and after (`benches/position_cv.rs`).
+            // A rolling foot's pivot 5 cm (1 sigma per axis) from the IMU (`EskfNoise::pivot_lever_m`): the
+            // leave-one-session-out choice among 0, 5 and 10 cm (a foot's reach).
             noise: EskfNoise {
                 zero_velocity_mps: 0.003,
                 acc_mps2_per_sqrt_hz: 0.035,
+                pivot_lever_m: 0.05,
                 ..EskfNoise::default()
             },
             zero_rate: false,

@@ -48,6 +48,12 @@ pub struct EskfNoise {
     pub zero_velocity_mps: f64,
     /// Standard deviation of the zero-angular-rate pseudo-measurement, rad/s.
     pub zero_rate_rad_s: f64,
+    /// Lever from the foot's pivot to the IMU, m (one standard deviation per axis; 0: off). A foot in
+    /// stance still rolls (heel to flat, flat to toe) about a contact point the IMU is not on, so while it
+    /// turns at w the IMU moves at up to |w| r: the zero-velocity update's variance grows by (|w| r)^2 per
+    /// axis (`ZuptEskf::update_still`). Not in the thesis or PyShoe (both hold the foot at exactly zero).
+    #[serde(default)]
+    pub pivot_lever_m: f64,
     /// Standard deviation of a magnetometer heading measurement, rad.
     pub heading_rad: f64,
 }
@@ -64,6 +70,7 @@ impl Default for EskfNoise {
             gyr_bias_walk: 1e-5,
             zero_velocity_mps: 0.01,
             zero_rate_rad_s: 0.2,
+            pivot_lever_m: 0.0,
             heading_rad: 5.0_f64.to_radians(),
         }
     }
@@ -476,7 +483,11 @@ impl ZuptEskf {
     /// Zero-velocity update (and zero angular rate when enabled, with the measured rate `gyr_rad_s`).
     pub fn update_still(&mut self, gyr_rad_s: &Vector3<f64>) -> bool {
         let n = self.opts.noise;
-        let vv = n.zero_velocity_mps * n.zero_velocity_mps;
+        // A rolling foot moves the IMU at w x r: isotropic, as neither the pivot nor (at the stance's
+        // edges, where it matters) the rate's axis is steady; w x r's own covariance, zero along w, cost
+        // x-io's long loop 0.19-0.38 m against 0.05 m (issue 19).
+        let rolling = (gyr_rad_s - self.bias_g).norm() * n.pivot_lever_m;
+        let vv = n.zero_velocity_mps * n.zero_velocity_mps + rolling * rolling;
         let v = self.nav.v_mps;
         let mut frozen = if self.opts.zupt_leaves_yaw {
             1u16 << (TH + 2)
@@ -866,6 +877,45 @@ mod tests {
         let mut got = m;
         phi_left(&mut got, &r, &fs, dt);
         assert!((got - phi * m).norm() < 1e-12);
+    }
+
+    /// `pivot_lever_m`: a foot turning at |w| in stance lets the IMU move at up to |w| r, so the
+    /// zero-velocity update's variance is sigma_v^2 + (|w| r)^2: with the velocity's own variance alone in P,
+    /// the update keeps v R / (P + R) of the velocity. Still (w = 0), the lever changes nothing.
+    #[test]
+    fn a_rolling_foot_pulls_the_velocity_less_by_its_pivot_lever() {
+        let after = |lever: f64, w: Vector3<f64>| {
+            let mut opts = EskfOptions::default();
+            opts.noise.pivot_lever_m = lever;
+            let mut f = ZuptEskf::new(UnitQuaternion::identity(), Vector3::zeros(), opts);
+            f.p = Cov15::identity() * 1e-12;
+            for i in 0..3 {
+                f.p[(V + i, V + i)] = 0.02f64.powi(2);
+            }
+            f.nav.v_mps = Vector3::new(0.1, -0.05, 0.02);
+            assert!(f.update_still(&w));
+            f.nav.v_mps
+        };
+        let kept = |r: f64| r / (0.02f64.powi(2) + r);
+        let sv = EskfNoise::default().zero_velocity_mps;
+        let w: Vector3<f64> = Vector3::new(0.3, -2.0, 0.4);
+        for lever in [0.0_f64, 0.05, 0.1] {
+            let r = sv * sv + (w.norm() * lever).powi(2);
+            let v = after(lever, w);
+            let want = Vector3::new(0.1, -0.05, 0.02) * kept(r);
+            assert!(
+                (v - want).norm() < 1e-9,
+                "lever {lever}: {v} against {want}"
+            );
+        }
+        // 5 cm at 2.06 rad/s (a heel strike's roll): the update keeps 96 % of the velocity, 20 % without.
+        assert!(
+            (after(0.05, w).x / 0.1 - 0.964).abs() < 0.001,
+            "{}",
+            after(0.05, w)
+        );
+        assert!((after(0.0, w).x / 0.1 - 0.2).abs() < 0.01);
+        assert_eq!(after(0.1, Vector3::zeros()), after(0.0, Vector3::zeros()));
     }
 
     /// `zupt_leaves_yaw`: a zero-velocity update after a swing whose heading error shows in its velocity
