@@ -128,8 +128,10 @@ export async function runBoardChecks(h) {
     const counts = frameCounts(s.bytes);
     const { context, page } = await connectEmulated(h, s.bytes);
     try {
+      // The firmware streams the widest ranges (BoardSettings::for_baud, firmware 0.3.0): +-16 g, +-2000 deg/s.
+      assert(cfg.accelCode === 3 && cfg.gyroCode === 3, `range codes ${cfg.accelCode} / ${cfg.gyroCode}, not the widest (3 / 3)`);
       const want = `connected at ${cfg.baud} baud: firmware ${cfg.firmware} (protocol ${cfg.protocol}): ${cfg.rateHz} Hz, `
-        + 'accelerometer +-2 g, gyrometer +-250 deg/s';
+        + 'accelerometer +-16 g, gyrometer +-2000 deg/s';
       await waitFor(async () => (await page.locator('#serial-state').innerText()).startsWith(want), 10000, want);
       const sentence = await page.locator('#serial-state').innerText();
       assert(sentence.endsWith(`${cfg.baud} baud; sensors: MPU-9250, AK8963, BMP280`), `config sentence: ${sentence}`);
@@ -157,10 +159,13 @@ export async function runBoardChecks(h) {
       const gyr = parseAlt(await page.locator('#live-gyr').getAttribute('aria-label'));
       const tmp = parseAlt(await page.locator('#live-temp').getAttribute('aria-label'));
       const mag = await page.locator('#live-mag').getAttribute('aria-label');
+      // LSB per g and per deg/s at the config's ranges (halving per step, as the decoder and the emulator's MPU-9250).
+      const accLsb = 16384 / 2 ** cfg.accelCode;
+      const gyrLsb = 131 / 2 ** cfg.gyroCode;
       const details = [
-        assertSandwich(assert, 'acc m/s^2', acc, ['x', 'y', 'z'], truthRanges(samples, [2, 3, 4], (c) => (c / 16384) * G, inner), G / 16384),
+        assertSandwich(assert, 'acc m/s^2', acc, ['x', 'y', 'z'], truthRanges(samples, [2, 3, 4], (c) => (c / accLsb) * G, inner), G / accLsb),
         assertSandwich(assert, 'gyr rad/s', gyr, ['x', 'y', 'z'],
-          truthRanges(samples, [6, 7, 8], (c) => ((c / 131) * Math.PI) / 180, inner), Math.PI / 180 / 131),
+          truthRanges(samples, [6, 7, 8], (c) => ((c / gyrLsb) * Math.PI) / 180, inner), Math.PI / 180 / gyrLsb),
         assertSandwich(assert, 'temp degC', tmp, ['T'], truthRanges(samples, [5], (c) => c / 333.87 + 21, inner), 1 / 333.87),
       ];
       // The moving board: the gyro's z swings +-200 deg/s and |a| stays near 1 g.

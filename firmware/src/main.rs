@@ -48,8 +48,9 @@ const BAUD: u32 = 115_200;
 const BAUD: u32 = 921_600;
 /// Core clock, Hz (16 MHz crystal, PLL).
 const SYSCLK_HZ: u32 = 80_000_000;
-/// This firmware's version, sent in the config frame.
-const FIRMWARE_VERSION: [u8; 3] = [0, 2, 0];
+/// This firmware's version, sent in the config frame (0.3.0: +-16 g and +-2000 deg/s, from +-2 g and
+/// +-250 deg/s; a calibration made on 0.2.0 names another board, so the page does not apply it unasked).
+const FIRMWARE_VERSION: [u8; 3] = [0, 3, 0];
 /// Milliseconds between FIFO polls: 2 ms hold 0.7 samples at 333 Hz, 2 at 1 kHz (the FIFO holds
 /// 36).
 const POLL_MS: u32 = 2;

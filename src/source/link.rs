@@ -4,11 +4,15 @@
 
 use super::{LinkStats, SourceEvent};
 use imu_core::{Recording, Sample};
-use imu_wire::{Config, Decoder, Event, SiSample};
+use imu_wire::{Config, Decoder, Event, RawSample, SiSample};
 use nalgebra::Vector3;
 
 /// Samples used for the rate estimate (board time).
 const RATE_WINDOW: usize = 256;
+
+/// Data frames held while the stream has sent no config frame (the board sends one a second: 1000 frames at
+/// its fastest rate); beyond this many the protocol's default ranges are assumed.
+const PENDING_CAP: usize = 4096;
 
 /// Decoder + clock + recorder for one connection.
 pub struct Link {
@@ -20,6 +24,12 @@ pub struct Link {
     mag_overflows: u64,
     recording: Recording,
     recording_on: bool,
+    /// Data frames that came before the stream's first config frame, as counts: their ranges are not known
+    /// until it arrives (the firmware streams +-16 g / +-2000 deg/s, the protocol's default is the chip's
+    /// power-on +-2 g / +-250 deg/s), so they are converted then, none lost and none mis-scaled.
+    pending: Vec<RawSample>,
+    /// A config frame arrived, or `PENDING_CAP` frames came without one (the default ranges assumed).
+    ranges_known: bool,
 }
 
 impl Default for Link {
@@ -38,6 +48,8 @@ impl Link {
             mag_overflows: 0,
             recording: Recording::default(),
             recording_on: false,
+            pending: Vec::new(),
+            ranges_known: false,
         }
     }
 
@@ -100,23 +112,69 @@ impl Link {
     pub fn finish(&mut self, emit: &mut dyn FnMut(SourceEvent)) {
         let mut events = Vec::new();
         self.decoder.finish(|e| events.push(e));
-        self.handle(events, emit);
+        let mut samples = self.handle_events(events, emit);
+        if !self.pending.is_empty() {
+            emit(SourceEvent::Status(format!(
+                "the stream ended without a config frame: its {} samples are read with the protocol's \
+                 default ranges (+-2 g, +-250 deg/s), which may not be the board's",
+                self.pending.len()
+            )));
+            self.release_pending(&Config::default(), &mut samples);
+        }
+        self.deliver(samples, emit);
     }
 
     fn handle(&mut self, events: Vec<Event>, emit: &mut dyn FnMut(SourceEvent)) {
+        let samples = self.handle_events(events, emit);
+        self.deliver(samples, emit);
+    }
+
+    /// The pending frames converted with `config`, in order, into `samples`.
+    fn release_pending(&mut self, config: &Config, samples: &mut Vec<Sample>) {
+        self.ranges_known = true;
+        for raw in std::mem::take(&mut self.pending) {
+            if let Some(s) = self.sample(&config.to_si(&raw)) {
+                samples.push(s);
+            }
+        }
+    }
+
+    fn handle_events(
+        &mut self,
+        events: Vec<Event>,
+        emit: &mut dyn FnMut(SourceEvent),
+    ) -> Vec<Sample> {
         let mut samples = Vec::new();
         for e in events {
             match e {
+                Event::Data { raw, .. } if !self.ranges_known => {
+                    self.pending.push(raw);
+                    if self.pending.len() >= PENDING_CAP {
+                        emit(SourceEvent::Status(format!(
+                            "no config frame in the stream's first {PENDING_CAP} frames: read with the \
+                             protocol's default ranges (+-2 g, +-250 deg/s) until one arrives"
+                        )));
+                        self.release_pending(&Config::default(), &mut samples);
+                    }
+                }
                 Event::Data { si, .. } | Event::Text(si) => {
                     if let Some(s) = self.sample(&si) {
                         samples.push(s);
                     }
                 }
-                Event::Config { config, .. } => emit(SourceEvent::Config(config)),
+                Event::Config { config, .. } => {
+                    self.release_pending(&config, &mut samples);
+                    emit(SourceEvent::Config(config));
+                }
                 Event::Status { status, .. } => emit(SourceEvent::Board(status)),
                 Event::Baro { .. } => {}
             }
         }
+        samples
+    }
+
+    /// Records `samples` (when recording) and emits them, then the statistics.
+    fn deliver(&mut self, samples: Vec<Sample>, emit: &mut dyn FnMut(SourceEvent)) {
         if self.recording_on {
             for s in &samples {
                 if let Err(e) = self.recording.push(*s) {
@@ -219,6 +277,93 @@ mod tests {
         let acc = rec.acc().unwrap()[10];
         assert!((acc.z - 9.80665).abs() < 0.01, "acc {acc:?}");
         assert!((rec.mag().unwrap()[0] - Vector3::new(20.0, -5.0, 40.0)).norm() < 0.5);
+    }
+
+    /// Connected mid-stream: frames before the board's first config frame are held as counts and read with
+    /// the ranges it then names (the firmware's +-16 g / +-2000 deg/s, not the protocol's default +-2 g /
+    /// +-250 deg/s, which would read them 8 times too small); a stream that never names them is read with the
+    /// default at its end, and says so.
+    #[test]
+    fn frames_before_the_first_config_wait_for_its_ranges() {
+        use imu_wire::{AccelRange, GyroRange};
+        let cfg = Config {
+            accel_range: AccelRange::G16,
+            gyro_range: GyroRange::Dps2000,
+            ..Config::default()
+        };
+        let mut enc = Encoder::new();
+        let mut buf = [0u8; imu_wire::MAX_FRAME];
+        let data = |enc: &mut Encoder, buf: &mut [u8], i: usize| {
+            let si = SiSample {
+                dt_s: Some(0.005),
+                acc: [1.0, -2.0, 9.80665],
+                gyr: [0.5, 0.01 * i as f64, -1.0],
+                mag: Some([20.0, -5.0, 40.0]),
+                mag_fresh: true,
+                mag_overflow: false,
+                temp_c: Some(25.0),
+            };
+            let k = enc.data_si(&cfg, &si, buf).unwrap();
+            buf[..k].to_vec()
+        };
+        let mut bytes = Vec::new();
+        for i in 0..30 {
+            bytes.extend(data(&mut enc, &mut buf, i));
+        }
+        let k = enc.config(&cfg, &mut buf).unwrap();
+        bytes.extend_from_slice(&buf[..k]);
+        for i in 30..60 {
+            bytes.extend(data(&mut enc, &mut buf, i));
+        }
+        let mut link = Link::new();
+        link.start_recording();
+        let mut statuses = Vec::new();
+        for chunk in bytes.chunks(11) {
+            link.feed(chunk, &mut |e| {
+                if let SourceEvent::Status(m) = e {
+                    statuses.push(m)
+                }
+            });
+        }
+        let rec = link.stop_recording();
+        assert_eq!(rec.len(), 60, "{statuses:?}");
+        assert!(statuses.is_empty(), "{statuses:?}");
+        for (i, (a, g)) in rec
+            .acc()
+            .unwrap()
+            .iter()
+            .zip(rec.gyr().unwrap())
+            .enumerate()
+        {
+            assert!(
+                (a - Vector3::new(1.0, -2.0, 9.80665)).norm() < 0.01,
+                "sample {i}: acc {a}"
+            );
+            assert!((g.y - 0.01 * i as f64).abs() < 0.002, "sample {i}: gyr {g}");
+        }
+        assert!((rec.t_s[59] - 0.3).abs() < 1e-9, "t {}", rec.t_s[59]);
+
+        // No config frame at all: held to the end, then read with the default ranges, and said so.
+        let mut enc = Encoder::new();
+        let untold: Vec<u8> = (0..20).flat_map(|i| data(&mut enc, &mut buf, i)).collect();
+        let mut link = Link::new();
+        link.start_recording();
+        let (mut n, mut statuses) = (0, Vec::new());
+        let mut on = |e| match e {
+            SourceEvent::Samples(s) => n += s.len(),
+            SourceEvent::Status(m) => statuses.push(m),
+            _ => {}
+        };
+        link.feed(&untold, &mut on);
+        link.finish(&mut on);
+        assert_eq!(n, 20);
+        assert!(
+            statuses.len() == 1 && statuses[0].contains("without a config frame: its 20 samples"),
+            "{statuses:?}"
+        );
+        // Counts of +-16 g read at +-2 g's 16384 LSB/g: an eighth of g.
+        let a = link.recording().acc().unwrap()[0];
+        assert!((a.z - 9.80665 / 8.0).abs() < 0.01, "{a}");
     }
 
     #[test]

@@ -154,10 +154,12 @@ impl SimulatedBoard {
                 "the simulation produced fewer than 2 samples".into(),
             ));
         }
-        // Ranges wide enough for hand motion (the firmware's default 2 g / 250 deg/s would clip a tumble).
+        // The firmware's ranges (`imu_wire::board::BoardSettings::for_baud`: the widest, +-16 g and +-2000
+        // deg/s; the chip's power-on 2 g / 250 deg/s would clip a tumble), the full scale the simulated board
+        // declares (`imu_core::io::provenance::source_gyro_full_scale_rad_s`).
         let config = Config {
-            accel_range: AccelRange::G8,
-            gyro_range: GyroRange::Dps1000,
+            accel_range: AccelRange::G16,
+            gyro_range: GyroRange::Dps2000,
             sample_rate_hz: s.rate_hz.round() as u16,
             ..Config::default()
         };

@@ -14,14 +14,14 @@ def dither(k, axis):
 
 
 def gyro_dps(t):
-    """Rotation rate, deg/s (within the +-250 deg/s range)."""
+    """Rotation rate, deg/s (within every gyro range, +-250 deg/s the narrowest)."""
     return (120 * math.sin(TAU * 0.5 * t),
             80 * math.sin(TAU * 0.8 * t + 0.5),
             200 * math.sin(TAU * 0.25 * t + 1.0))
 
 
 def accel_g(t):
-    """Specific force, g (within +-2 g)."""
+    """Specific force, g (within every accelerometer range, +-2 g the narrowest)."""
     return (0.5 * math.sin(TAU * 0.6 * t),
             0.4 * math.cos(TAU * 0.9 * t),
             1.0 + 0.3 * math.sin(TAU * 0.35 * t))

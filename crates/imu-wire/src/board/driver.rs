@@ -25,11 +25,15 @@ pub struct BoardSettings {
 }
 
 impl BoardSettings {
-    /// Defaults for a baud rate: +-2 g, +-250 deg/s, 16-bit magnetometer, the fastest rate the
-    /// baud carries ([`MpuSettings::for_baud`]).
+    /// Defaults for a baud rate: +-16 g, +-2000 deg/s, 16-bit magnetometer, the fastest rate the
+    /// baud carries ([`MpuSettings::for_baud`]). The widest ranges: a foot's swing turns at 500-900
+    /// deg/s and its heel strikes at 5-8 g, and a hand's tumble passes 250 deg/s, which the chip's
+    /// power-on +-2 g / +-250 deg/s clip; their steps (0.49 mg, 0.061 deg/s) stay under the sensor's
+    /// own noise at these rates (300 ug/sqrt(Hz) and 0.01 deg/s/sqrt(Hz): about 3 mg and 0.1 deg/s
+    /// at a 100 Hz bandwidth), so a calibration loses nothing to them.
     pub fn for_baud(baud: u32, firmware_version: [u8; 3]) -> Self {
         Self {
-            mpu: MpuSettings::for_baud(baud, AccelRange::G2, GyroRange::Dps250),
+            mpu: MpuSettings::for_baud(baud, AccelRange::G16, GyroRange::Dps2000),
             mag_resolution: MagResolution::Bits16,
             baud,
             firmware_version,
@@ -165,6 +169,9 @@ mod tests {
         assert!(d.1 >= 100, "waited after the reset");
         let (_, mpu) = bus.mpu.as_ref().unwrap();
         assert_eq!(mpu[mpu9250::SMPLRT_DIV as usize], 2);
+        // The widest ranges: GYRO_FS_SEL and ACCEL_FS_SEL 3 (+-2000 deg/s, +-16 g).
+        assert_eq!(mpu[mpu9250::GYRO_CONFIG as usize], 0x18);
+        assert_eq!(mpu[mpu9250::ACCEL_CONFIG as usize], 0x18);
         assert_eq!(mpu[mpu9250::INT_PIN_CFG as usize], 0x02);
         assert_eq!(mpu[mpu9250::INT_ENABLE as usize], 0x10, "FIFO_OFLOW_EN");
         assert_eq!(
@@ -245,6 +252,8 @@ mod tests {
                 sensors: SENSOR_MPU9250,
                 sample_rate_hz: 333,
                 dlpf_cfg: 2,
+                accel_range: AccelRange::G16,
+                gyro_range: GyroRange::Dps2000,
                 ..Config::default()
             }
         );
