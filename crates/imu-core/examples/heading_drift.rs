@@ -17,8 +17,9 @@
 //! instead: 0.98-0.96 / 2.08-2.13 and the long loop 0.19-0.38 m),
 //! `ACCDELAY=d` again (issue 19, in sample): 0.5 and 1 sample lengthen the strides to 0.979 / 0.987 and take
 //! the median to 0.95 / 0.97, but the slow and hand-carried trials go 2017-11-22-11-27-30 1.13 -> 1.53 / 1.86,
-//! 2018-02-09-11-19-39 0.84 -> 1.15 / 2.16 (least squares too: 0.027 -> 0.047 m) and the worst to 3.65 / 5.27;
-//! the gyro advanced instead scores alike: a lag that helps fast strides and hurts slow ones is no lag.
+//! 2018-02-09-11-19-39 0.84 -> 1.15 / 2.16 and the worst to 3.65 / 5.27; the gyro advanced by a sample instead
+//! scores alike (0.95 in sample; least squares on 2018-02-09-11-19-39 0.027 -> 0.047 m): a lag that helps fast
+//! strides and hurts slow ones is no lag.
 //! `TSV=file` writes every stride's error (trial, t_s, walked_m, error_deg) for a plot, `SVG=file` draws
 //! heading error against time and against the distance walked for every trial.
 
