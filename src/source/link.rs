@@ -14,6 +14,16 @@ const RATE_WINDOW: usize = 256;
 /// its fastest rate); beyond this many the protocol's default ranges are assumed.
 const PENDING_CAP: usize = 4096;
 
+/// The ranges a decoder assumes before a config frame (`Config::default`): "+-2 g, +-250 deg/s".
+fn default_ranges() -> String {
+    let c = Config::default();
+    format!(
+        "+-{} g, +-{} deg/s",
+        c.accel_range.full_scale_g(),
+        c.gyro_range.full_scale_dps()
+    )
+}
+
 /// Decoder + clock + recorder for one connection.
 pub struct Link {
     decoder: Decoder,
@@ -116,8 +126,9 @@ impl Link {
         if !self.pending.is_empty() {
             emit(SourceEvent::Status(format!(
                 "the stream ended without a config frame: its {} samples are read with the protocol's \
-                 default ranges (+-2 g, +-250 deg/s), which may not be the board's",
-                self.pending.len()
+                 default ranges ({}), which may not be the board's",
+                self.pending.len(),
+                default_ranges()
             )));
             self.release_pending(&Config::default(), &mut samples);
         }
@@ -152,7 +163,8 @@ impl Link {
                     if self.pending.len() >= PENDING_CAP {
                         emit(SourceEvent::Status(format!(
                             "no config frame in the stream's first {PENDING_CAP} frames: read with the \
-                             protocol's default ranges (+-2 g, +-250 deg/s) until one arrives"
+                             protocol's default ranges ({}) until one arrives",
+                            default_ranges()
                         )));
                         self.release_pending(&Config::default(), &mut samples);
                     }

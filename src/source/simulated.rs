@@ -5,7 +5,8 @@
 use super::SourceError;
 use imu_core::simulation::{simulate, Distortions, Noise, Scenario, SimConfig};
 use imu_core::Recording;
-use imu_wire::{AccelRange, Config, Encoder, GyroRange, SiSample, MAX_FRAME};
+use imu_wire::board::BoardSettings;
+use imu_wire::{Config, Encoder, SiSample, MAX_FRAME};
 
 /// The motion the simulated board makes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -154,12 +155,12 @@ impl SimulatedBoard {
                 "the simulation produced fewer than 2 samples".into(),
             ));
         }
-        // The firmware's ranges (`imu_wire::board::BoardSettings::for_baud`: the widest, +-16 g and +-2000
-        // deg/s; the chip's power-on 2 g / 250 deg/s would clip a tumble), the full scale the simulated board
-        // declares (`imu_core::io::provenance::source_gyro_full_scale_rad_s`).
+        // The firmware's ranges (the widest, +-16 g and +-2000 deg/s; the chip's power-on 2 g / 250 deg/s
+        // would clip a tumble), the full scale the simulated board declares
+        // (`imu_core::io::provenance::source_gyro_full_scale_rad_s`).
         let config = Config {
-            accel_range: AccelRange::G16,
-            gyro_range: GyroRange::Dps2000,
+            accel_range: BoardSettings::ACCEL_RANGE,
+            gyro_range: BoardSettings::GYRO_RANGE,
             sample_rate_hz: s.rate_hz.round() as u16,
             ..Config::default()
         };

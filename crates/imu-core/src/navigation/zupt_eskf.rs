@@ -486,7 +486,8 @@ impl ZuptEskf {
         // A rolling foot moves the IMU at w x r: isotropic, as neither the pivot nor (at the stance's
         // edges, where it matters) the rate's axis is steady; w x r's own covariance, zero along w, cost
         // x-io's long loop 0.19-0.38 m against 0.05 m (issue 19).
-        let rolling = (gyr_rad_s - self.bias_g).norm() * n.pivot_lever_m;
+        let w = gyr_rad_s - self.bias_g;
+        let rolling = w.norm() * n.pivot_lever_m;
         let vv = n.zero_velocity_mps * n.zero_velocity_mps + rolling * rolling;
         let v = self.nav.v_mps;
         let mut frozen = if self.opts.zupt_leaves_yaw {
@@ -505,7 +506,6 @@ impl ZuptEskf {
         }
         if self.opts.zero_rate {
             let rr = n.zero_rate_rad_s * n.zero_rate_rad_s;
-            let w = gyr_rad_s - self.bias_g;
             self.update_rows_frozen(
                 [V, V + 1, V + 2, BG, BG + 1, BG + 2].map(HRow::unit),
                 SVector::<f64, 6>::from_column_slice(&[-v.x, -v.y, -v.z, w.x, w.y, w.z]),

@@ -25,15 +25,20 @@ pub struct BoardSettings {
 }
 
 impl BoardSettings {
-    /// Defaults for a baud rate: +-16 g, +-2000 deg/s, 16-bit magnetometer, the fastest rate the
-    /// baud carries ([`MpuSettings::for_baud`]). The widest ranges: a foot's swing turns at 500-900
-    /// deg/s and its heel strikes at 5-8 g, and a hand's tumble passes 250 deg/s, which the chip's
-    /// power-on +-2 g / +-250 deg/s clip; their steps (0.49 mg, 0.061 deg/s) stay under the sensor's
-    /// own noise at these rates (300 ug/sqrt(Hz) and 0.01 deg/s/sqrt(Hz): about 3 mg and 0.1 deg/s
-    /// at a 100 Hz bandwidth), so a calibration loses nothing to them.
+    /// The accelerometer range the board streams: the widest. A foot's heel strikes at 5-8 g, which
+    /// the chip's power-on +-2 g clips; its step (0.49 mg) stays under the sensor's own noise
+    /// (300 ug/sqrt(Hz): about 3 mg at a 100 Hz bandwidth), so a calibration loses nothing to it.
+    pub const ACCEL_RANGE: AccelRange = AccelRange::G16;
+    /// The gyroscope range the board streams: the widest. A foot's swing turns at 500-900 deg/s and a
+    /// hand's tumble passes 250 deg/s, which the chip's power-on +-250 deg/s clips; its step
+    /// (0.061 deg/s) stays under the sensor's noise (0.01 deg/s/sqrt(Hz): about 0.1 deg/s at 100 Hz).
+    pub const GYRO_RANGE: GyroRange = GyroRange::Dps2000;
+
+    /// Defaults for a baud rate: [`Self::ACCEL_RANGE`] (+-16 g), [`Self::GYRO_RANGE`] (+-2000 deg/s),
+    /// 16-bit magnetometer, the fastest rate the baud carries ([`MpuSettings::for_baud`]).
     pub fn for_baud(baud: u32, firmware_version: [u8; 3]) -> Self {
         Self {
-            mpu: MpuSettings::for_baud(baud, AccelRange::G16, GyroRange::Dps2000),
+            mpu: MpuSettings::for_baud(baud, Self::ACCEL_RANGE, Self::GYRO_RANGE),
             mag_resolution: MagResolution::Bits16,
             baud,
             firmware_version,
